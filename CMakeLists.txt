@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.16)
+project(voxplore VERSION 0.1.0 DESCRIPTION "Autonomous drone exploration and 3D reconstruction" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VOXPLORE_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(VOXPLORE_BUILD_BENCH "Build the benchmark executables" ON)
+option(VOXPLORE_BUILD_APPS "Build the applications" ON)
+
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(VoxploreWarnings)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+add_subdirectory(src/core)
+add_subdirectory(sim)
+
+if(VOXPLORE_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(VOXPLORE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(VOXPLORE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(VoxploreInstall)

@@ -1,0 +1,11 @@
+# Benchmark executables: they print their figures; nothing here gates CI on time.
+find_package(octomap REQUIRED)
+
+add_executable(bench_map_update bench_map_update.cpp)
+target_link_libraries(bench_map_update PRIVATE voxplore::core voxplore::sim ${OCTOMAP_LIBRARIES})
+target_include_directories(bench_map_update SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+voxplore_set_warnings(bench_map_update)
+
+add_executable(bench_distance_field bench_distance_field.cpp)
+target_link_libraries(bench_distance_field PRIVATE voxplore::core)
+voxplore_set_warnings(bench_distance_field)

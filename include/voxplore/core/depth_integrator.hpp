@@ -1,0 +1,45 @@
+// Writes depth frames into an OccupancyMap (thesis Algorithm 1, DESIGN §4.1).
+#pragma once
+
+#include <cstddef>
+#include <memory>
+
+#include "voxplore/core/camera.hpp"
+#include "voxplore/core/depth_image.hpp"
+#include "voxplore/core/occupancy_map.hpp"
+
+namespace voxplore {
+
+/// What one integrate() call did. Pixel counts add up to width × height.
+struct IntegrationStats {
+  std::size_t pixels_valid = 0;       ///< 0 < d < d_max
+  std::size_t pixels_no_return = 0;   ///< d == 0 or d ≥ d_max
+  std::size_t pixels_invalid = 0;     ///< NaN, ±inf or negative: ignored
+  std::size_t hit_voxels = 0;         ///< distinct voxels holding surface hits
+  std::size_t band_updates = 0;       ///< voxel updates by band ray casting (step a)
+  std::size_t projection_updates = 0; ///< voxel updates by projection (step b)
+  std::size_t state_changes = 0;      ///< voxels whose state changed (step c input)
+};
+
+class DepthIntegrator {
+ public:
+  /// The camera the frames come from (its d_max bounds integration).
+  explicit DepthIntegrator(const PinholeCamera& camera);
+  ~DepthIntegrator();
+  DepthIntegrator(DepthIntegrator&&) noexcept;
+  DepthIntegrator& operator=(DepthIntegrator&&) noexcept;
+
+  const PinholeCamera& camera() const;
+
+  /// Integrates one frame taken at camera pose T_WC and commits the map update.
+  /// Throws InvalidArgument (and leaves the map untouched) if the image size does not match
+  /// the camera or T_WC is not a finite rigid transform. Bad pixels are ignored and counted.
+  /// A camera partly or wholly outside the map box is fine: everything is clipped to the box.
+  IntegrationStats integrate(const DepthImage& depth, const Transform& T_WC, OccupancyMap& map);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace voxplore

@@ -1,0 +1,37 @@
+// Rigid transforms with frames in their names.
+//
+// Convention (Drake-like): T_AB maps coordinates of a point expressed in frame B into frame A,
+// p_A = T_AB * p_B. World W: x forward, y left, z up at the start pose. Body B: FLU. Camera C:
+// optical frame (z along the optical axis, x right, y down).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+
+namespace voxplore {
+
+using Vec3 = Eigen::Vector3d;
+using Vec3f = Eigen::Vector3f;
+using Mat3 = Eigen::Matrix3d;
+using Transform = Eigen::Isometry3d;
+
+/// Empty if T is a finite rigid transform (orthonormal rotation with det +1 within `tol`,
+/// last row [0 0 0 1]); otherwise a sentence saying what is wrong.
+std::string rigidTransformError(const Transform& T, double tol = 1e-6);
+
+/// Throws InvalidArgument naming `what` unless T is a finite rigid transform.
+void requireRigidTransform(const Transform& T, const char* what, double tol = 1e-6);
+
+/// Rotation of the camera optical frame in the FLU body frame (camera looking along x_B).
+Mat3 R_BC_optical();
+
+/// Pose of a body at p_W with Z-Y-X Euler angles: R_WB = Rz(yaw) * Ry(pitch) * Rx(roll).
+/// In FLU a positive pitch lowers the nose.
+Transform bodyPose(const Vec3& p_W, double yaw_rad, double pitch_rad = 0.0, double roll_rad = 0.0);
+
+/// T_WC of an optical camera at p_W looking along azimuth `yaw_rad` (from x_W towards y_W)
+/// and elevation `elevation_rad` (positive looks up), image rows parallel to the horizon.
+Transform cameraPose(const Vec3& p_W, double yaw_rad, double elevation_rad = 0.0);
+
+}  // namespace voxplore

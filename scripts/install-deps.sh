@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Installs every Debian (bookworm) package voxplore builds, tests and benchmarks with.
+# Idempotent: packages already present are left alone; safe to run again at any time.
+set -euo pipefail
+
+packages=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config
+  # core maths and mapping
+  libeigen3-dev liboctomap-dev
+  # planning, optimisation
+  libompl-dev libnlopt-cxx-dev libceres-dev
+  # simulator: dynamics, ray casting, meshes, images
+  libode-dev libembree-dev libassimp-dev libopencv-dev
+  # onboard messaging (lcm-gen lives in liblcm-bin; lcm.pc requires glib-2.0)
+  liblcm-dev liblcm-bin libglib2.0-dev
+  # configuration, command line, logging, utilities
+  libyaml-cpp-dev libcli11-dev libspdlog-dev libabsl-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # plots written by the simulator
+  python3 python3-matplotlib
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ "${#missing[@]}" -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+
+echo "install-deps: installing ${#missing[@]} package(s): ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "install-deps: done"

@@ -1,0 +1,404 @@
+// Thesis Algorithm 1: band ray casting near the surface hits (a), projection of the frustum
+// voxels for free space (b), frontier update around changed voxels (c).
+//
+// Step (a) groups the pixels by the voxel their hit falls in and casts one band ray per hit
+// voxel instead of one per pixel: at 0.1 m voxels a close wall puts hundreds of pixels in one
+// voxel, and their rays cross the same band voxels. The ray goes through a real measured
+// point of that voxel (that of the first pixel, in raster order, whose hit falls in it), not
+// through a mean of hits, which at edges and corners lies off every surface. Every surface voxel is still updated (thin structures are not lost, which is why
+// the band is ray cast and not projected), at a cost bounded by the number of surface voxels
+// seen. See docs/decisions.md.
+//
+// Behind a surface a measurement is only fused down to D = -1/3 (the far side of the occupied
+// shell, one voxel at D_trunc = 3r). Deeper values carry no information the state can use
+// (D < -1/3 reads unknown anyway) and, averaged with free readings from other views, they
+// create false surfaces behind edges and thin objects.
+#include "voxplore/core/depth_integrator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "voxplore/core/error.hpp"
+
+namespace voxplore {
+namespace {
+
+constexpr int kKeyBias = 1 << 20;
+constexpr float kShell = 1.0f / 3.0f;  // |D| <= 1/3 is occupied (thesis §2.4.1)  // voxel coordinates packed as 21-bit unsigned fields
+
+inline std::uint64_t packKey(int i, int j, int k) {
+  return static_cast<std::uint64_t>(i + kKeyBias) | (static_cast<std::uint64_t>(j + kKeyBias) << 21) |
+         (static_cast<std::uint64_t>(k + kKeyBias) << 42);
+}
+
+// Open-addressing set of voxel keys (hits off the grid, rare: no per-voxel flag there).
+class KeySet {
+ public:
+  void clear() {
+    for (std::uint32_t s : used_) slots_[s] = 0;
+    used_.clear();
+  }
+  // True if `key` was not in the set (and is now).
+  bool insert(std::uint64_t key) {
+    if ((used_.size() + 1) * 2 > slots_.size()) grow();
+    const std::size_t mask = slots_.size() - 1;
+    for (std::size_t s = hash(key) & mask;; s = (s + 1) & mask) {
+      if (slots_[s] == key) return false;
+      if (slots_[s] == 0) {
+        slots_[s] = key;
+        used_.push_back(static_cast<std::uint32_t>(s));
+        return true;
+      }
+    }
+  }
+
+ private:
+  static std::size_t hash(std::uint64_t k) { return static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 20); }
+  void grow() {
+    std::vector<std::uint64_t> old_keys;
+    for (std::uint32_t s : used_) old_keys.push_back(slots_[s]);
+    slots_.assign(std::max<std::size_t>(1024, slots_.size() * 2), 0);
+    used_.clear();
+    for (std::uint64_t k : old_keys) insert(k);
+  }
+  std::vector<std::uint64_t> slots_;  // 0 = empty (a real key always has its bias bits set)
+  std::vector<std::uint32_t> used_;
+};
+
+struct HitPoint {
+  float x, y, z;  // map-relative, voxel units
+};
+
+constexpr std::uint32_t kOutside = 0xFFFFFFFFu;  // hit off the grid
+
+inline int floorToInt(float x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<float>(i));
+}
+
+}  // namespace
+
+struct DepthIntegrator::Impl {
+  explicit Impl(const PinholeCamera& cam) : camera(cam) {}
+  PinholeCamera camera;
+  // One measured point per hit voxel (in-grid voxels first flagged kScratchFlag2).
+  std::vector<HitPoint> hit_points;
+  std::vector<std::uint32_t> hit_voxels;
+  KeySet outside_hits;
+  // Per-row scratch: pixel coordinates, valid depth (-1 if none), hit voxel index.
+  std::vector<float> pixel_u, row_depth;
+  std::vector<std::uint32_t> row_index;
+  std::vector<std::size_t> touched;  // Q of Algorithm 1: voxels updated by the band pass
+
+  void pixelPass(const DepthImage& depth, const Mat3& R_WC, const Vec3& o_v, double inv_r, OccupancyMap& map,
+                 IntegrationStats& st, float& max_valid_depth, bool& any_no_return);
+  void bandPass(const Vec3& o_v, OccupancyMap& map, IntegrationStats& st);
+  void projectionPass(const DepthImage& depth, const Mat3& R_WC, const Vec3& o_v, float far_m, OccupancyMap& map,
+                      IntegrationStats& st);
+};
+
+DepthIntegrator::DepthIntegrator(const PinholeCamera& camera) : impl_(std::make_unique<Impl>(camera)) {}
+DepthIntegrator::~DepthIntegrator() = default;
+DepthIntegrator::DepthIntegrator(DepthIntegrator&&) noexcept = default;
+DepthIntegrator& DepthIntegrator::operator=(DepthIntegrator&&) noexcept = default;
+const PinholeCamera& DepthIntegrator::camera() const { return impl_->camera; }
+
+IntegrationStats DepthIntegrator::integrate(const DepthImage& depth, const Transform& T_WC, OccupancyMap& map) {
+  const PinholeCamera& cam = impl_->camera;
+  if (depth.width() != cam.width() || depth.height() != cam.height())
+    throw InvalidArgument("depth image is " + std::to_string(depth.width()) + "x" + std::to_string(depth.height()) +
+                          " but the camera is " + std::to_string(cam.width()) + "x" + std::to_string(cam.height()));
+  requireRigidTransform(T_WC, "camera pose T_WC");
+  if (map.pendingChanges() != 0) map.commitUpdate();
+
+  IntegrationStats st;
+  const double r = map.resolution();
+  const double inv_r = 1.0 / r;
+  const Mat3 R_WC = T_WC.linear();
+  // Camera centre in map-relative voxel units: voxel (i, j, k) spans [i, i+1) × …
+  const Vec3 o_v = (T_WC.translation() - map.origin_W()) * inv_r;
+
+  float max_valid_depth = 0.0f;
+  bool any_no_return = false;
+  impl_->hit_points.clear();
+  impl_->hit_voxels.clear();
+  impl_->outside_hits.clear();
+  impl_->pixelPass(depth, R_WC, o_v, inv_r, map, st, max_valid_depth, any_no_return);
+  for (const std::uint32_t i : impl_->hit_voxels) map.clearScratch(i, kScratchFlag2);
+  st.hit_voxels = impl_->hit_points.size();
+
+  impl_->touched.clear();
+  impl_->bandPass(o_v, map, st);
+
+  // Step (b) reaches d_max when no-return pixels mean "far"; otherwise only as deep as the
+  // farthest measured surface plus its band.
+  const float d_max = static_cast<float>(cam.dMax());
+  float far_m = std::min(d_max, max_valid_depth + static_cast<float>(map.config().truncationM()));
+  if (any_no_return && map.config().no_return_is_far) far_m = d_max;
+  if (far_m > 0.0f) impl_->projectionPass(depth, R_WC, o_v, far_m, map, st);
+
+  for (const std::size_t i : impl_->touched) map.clearScratch(i);
+  st.state_changes = map.commitUpdate();
+  return st;
+}
+
+void DepthIntegrator::Impl::pixelPass(const DepthImage& depth, const Mat3& R_WC, const Vec3& o_v, double inv_r,
+                                      OccupancyMap& map, IntegrationStats& st, float& max_valid_depth,
+                                      bool& any_no_return) {
+  const int W = camera.width(), H = camera.height();
+  const float d_max = static_cast<float>(camera.dMax());
+  const double f = camera.focalPx(), cx = camera.cxPx(), cy = camera.cyPx();
+  // Ray of pixel (u, v) scaled to unit z-depth, in world axes and voxel units (eq. 3.2):
+  // dir(u, v) = R_WC · ((u - cx)/f, (v - cy)/f, 1) / r = row_base(v) + u · du.
+  const Vec3 du = R_WC.col(0) * (inv_r / f);
+  const float ox = static_cast<float>(o_v.x()), oy = static_cast<float>(o_v.y()), oz = static_cast<float>(o_v.z());
+  const float dx = static_cast<float>(du.x()), dy = static_cast<float>(du.y()), dz = static_cast<float>(du.z());
+  if (static_cast<int>(pixel_u.size()) != W) {
+    pixel_u.resize(W);
+    for (int u = 0; u < W; ++u) pixel_u[u] = static_cast<float>(u);
+    row_depth.resize(W);
+    row_index.resize(W);
+  }
+  const std::uint32_t nx = map.dims().x(), ny = map.dims().y(), nz = map.dims().z();
+  std::size_t n_valid = 0, n_no_return = 0;
+  float max_d = 0.0f;
+  for (int v = 0; v < H; ++v) {
+    const Vec3 base = (R_WC.col(0) * (-cx / f) + R_WC.col(1) * ((v - cy) / f) + R_WC.col(2)) * inv_r;
+    const float bx = static_cast<float>(base.x()), by = static_cast<float>(base.y()), bz = static_cast<float>(base.z());
+    const float* row = depth.row(v);
+    float* dv = row_depth.data();
+    std::uint32_t* L = row_index.data();
+    const float* fu = pixel_u.data();
+    // Branch-free passes over the row, vectorised by the compiler: classification and the
+    // linear index of every pixel's hit voxel (kOutside when the hit is off the grid). 0 and
+    // finite readings at or beyond d_max are "no return"; NaN, ±inf and negative readings
+    // are faults (counted by elimination).
+    std::uint32_t row_valid = 0, row_no_return = 0;
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    for (int u = 0; u < W; ++u) {
+      const float d = row[u];
+      const bool valid = (d > 0.0f) & (d < d_max);
+      row_valid += valid;
+      row_no_return += (d == 0.0f) | ((d >= d_max) & (d < kInf));
+      dv[u] = valid ? d : -1.0f;
+    }
+    // Largest valid depth of the row, as the integer maximum of the (non-negative) IEEE-754
+    // bit patterns, which orders like the values and vectorises without fast-math.
+    std::uint32_t row_max_bits = 0;
+    for (int u = 0; u < W; ++u) {
+      const float d = std::max(dv[u], 0.0f);
+      std::uint32_t bits;
+      std::memcpy(&bits, &d, sizeof bits);
+      row_max_bits = std::max(row_max_bits, bits);
+    }
+    float row_max;
+    std::memcpy(&row_max, &row_max_bits, sizeof row_max);
+    max_d = std::max(max_d, row_max);
+    for (int u = 0; u < W; ++u) {
+      const float d = std::max(dv[u], 0.0f);
+      const std::uint32_t i = static_cast<std::uint32_t>(floorToInt(ox + d * (bx + fu[u] * dx)));
+      const std::uint32_t j = static_cast<std::uint32_t>(floorToInt(oy + d * (by + fu[u] * dy)));
+      const std::uint32_t k = static_cast<std::uint32_t>(floorToInt(oz + d * (bz + fu[u] * dz)));
+      const bool inside = (i < nx) & (j < ny) & (k < nz);
+      L[u] = inside ? (k * ny + j) * nx + i : kOutside;
+    }
+    n_valid += row_valid;
+    n_no_return += row_no_return;
+    // The first pixel (raster order) that hits a voxel stands for it: its measured point is
+    // where the voxel's band ray goes. Consecutive pixels mostly hit the same few voxels,
+    // so the flag test stays in cache and its branch is predictable.
+    for (int u = 0; u < W; ++u) {
+      const float d = dv[u];
+      if (d < 0.0f) continue;
+      const std::uint32_t idx = L[u];
+      if (idx != kOutside) {
+        if (map.testAndSetScratch(idx, kScratchFlag2)) continue;
+        hit_voxels.push_back(idx);
+        hit_points.push_back({ox + d * (bx + fu[u] * dx), oy + d * (by + fu[u] * dy), oz + d * (bz + fu[u] * dz)});
+      } else {
+        // Hits off the grid still have a band that may reach into it.
+        const float px = ox + d * (bx + fu[u] * dx), py = oy + d * (by + fu[u] * dy), pz = oz + d * (bz + fu[u] * dz);
+        if (outside_hits.insert(packKey(floorToInt(px), floorToInt(py), floorToInt(pz))))
+          hit_points.push_back({px, py, pz});
+      }
+    }
+  }
+  st.pixels_valid = n_valid;
+  st.pixels_no_return = n_no_return;
+  st.pixels_invalid = static_cast<std::size_t>(W) * H - n_valid - n_no_return;
+  max_valid_depth = max_d;
+  any_no_return = n_no_return > 0;
+}
+
+void DepthIntegrator::Impl::bandPass(const Vec3& o_v, OccupancyMap& map, IntegrationStats& st) {
+  const Index3& dims = map.dims();
+  const double trunc_v = map.config().truncation_voxels;  // D_trunc in voxel units
+  const float inv_trunc = static_cast<float>(1.0 / trunc_v);
+  const std::size_t nx = dims.x(), nxy = nx * dims.y();
+  std::size_t updates = 0;
+  for (const HitPoint& h : hit_points) {
+    const Vec3 m(h.x, h.y, h.z);
+    Vec3 dir = m - o_v;
+    const double dist = dir.norm();
+    if (!(dist > 1e-9)) continue;
+    dir /= dist;
+    // Band [dist - D_trunc, dist + D_trunc] along the ray, clipped to the grid (slab test).
+    double t0 = std::max(0.0, dist - trunc_v), t1 = dist + trunc_v * kShell;
+    bool inside = true;
+    for (int a = 0; a < 3 && inside; ++a) {
+      if (std::abs(dir[a]) < 1e-12) {
+        inside = o_v[a] >= 0.0 && o_v[a] < dims[a];
+      } else {
+        double ta = (0.0 - o_v[a]) / dir[a], tb = (dims[a] - o_v[a]) / dir[a];
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+      }
+    }
+    if (!inside || !(t0 < t1)) continue;
+    // Amanatides & Woo traversal from the band entry.
+    const Vec3 p0 = o_v + dir * t0;
+    Index3 c;
+    int step[3];
+    double t_max[3], t_delta[3];
+    for (int a = 0; a < 3; ++a) {
+      c[a] = std::clamp(static_cast<int>(std::floor(p0[a])), 0, dims[a] - 1);
+      if (dir[a] > 0) {
+        step[a] = 1; t_delta[a] = 1.0 / dir[a]; t_max[a] = (c[a] + 1 - o_v[a]) / dir[a];
+      } else if (dir[a] < 0) {
+        step[a] = -1; t_delta[a] = -1.0 / dir[a]; t_max[a] = (c[a] - o_v[a]) / dir[a];
+      } else {
+        step[a] = 0; t_delta[a] = std::numeric_limits<double>::infinity(); t_max[a] = t_delta[a];
+      }
+    }
+    double t_in = t0;
+    while (true) {
+      const std::size_t idx = c.z() * nxy + c.y() * nx + c.x();
+      const int a = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
+      // Signed distance along the ray from where it crosses this voxel (the middle of its
+      // chord) to the hit, normalised by D_trunc. The chord point, unlike the voxel centre,
+      // lies on the ray, so grazing rays do not pull voxels behind a wall in front of it.
+      const double t_out = std::min(t_max[a], t1);
+      const float d = std::min(static_cast<float>(dist - 0.5 * (t_in + t_out)) * inv_trunc, 1.0f);
+      if (d >= -kShell) {
+        map.fuse(idx, d, 1);
+        ++updates;
+      }
+      if (!map.testAndSetScratch(idx)) touched.push_back(idx);
+      if (t_max[a] > t1) break;
+      c[a] += step[a];
+      if (c[a] < 0 || c[a] >= dims[a]) break;
+      t_in = t_max[a];
+      t_max[a] += t_delta[a];
+    }
+  }
+  st.band_updates = updates;
+}
+
+namespace {
+// Narrows [lo, hi] to the integers i with alpha + beta·i >= 0.
+inline void clipLinear(double alpha, double beta, double& lo, double& hi) {
+  if (beta > 0.0) lo = std::max(lo, -alpha / beta);
+  else if (beta < 0.0) hi = std::min(hi, -alpha / beta);
+  else if (alpha < 0.0) hi = lo - 1.0;
+}
+}  // namespace
+
+void DepthIntegrator::Impl::projectionPass(const DepthImage& depth, const Mat3& R_WC, const Vec3& o_v, float far_m,
+                                           OccupancyMap& map, IntegrationStats& st) {
+  const int W = camera.width(), H = camera.height();
+  const double f = camera.focalPx(), cx = camera.cxPx(), cy = camera.cyPx();
+  const double r = map.resolution();
+  const Index3& dims = map.dims();
+  const float trunc_m = static_cast<float>(map.config().truncationM());
+  const float inv_trunc = 1.0f / trunc_m;
+  const bool no_return_is_far = map.config().no_return_is_far;
+  const float d_max = static_cast<float>(camera.dMax());
+  constexpr double kMinZ = 1e-3;
+
+  // Frustum bounding box (voxel units) from the optical centre and the far-plane corners.
+  const double u_lo = -0.5, u_hi = W - 0.5, v_lo = -0.5, v_hi = H - 0.5;
+  Vec3 bmin = o_v, bmax = o_v;
+  for (double uu : {u_lo, u_hi})
+    for (double vv : {v_lo, v_hi}) {
+      const Vec3 p = o_v + R_WC * camera.backProject(uu, vv, far_m) / r;
+      bmin = bmin.cwiseMin(p);
+      bmax = bmax.cwiseMax(p);
+    }
+  Index3 lo, hi;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::max(0, static_cast<int>(std::floor(bmin[a])));
+    hi[a] = std::min(dims[a] - 1, static_cast<int>(std::floor(bmax[a])));
+    if (lo[a] > hi[a]) return;
+  }
+
+  // Camera-frame coordinates (metres) of voxel centres are affine in the voxel index.
+  const Mat3 R_CW = R_WC.transpose();
+  const Vec3 step_x = R_CW.col(0) * r;
+  // Pixel bounds as slopes: u in [u_lo, u_hi) <=> x - su_lo·z >= 0 and su_hi·z - x > 0.
+  const double su_lo = (u_lo - cx) / f, su_hi = (u_hi - cx) / f;
+  const double sv_lo = (v_lo - cy) / f, sv_hi = (v_hi - cy) / f;
+  const float ff = static_cast<float>(f), fcx = static_cast<float>(cx), fcy = static_cast<float>(cy);
+  const float* img = depth.data();
+  const std::size_t nx = dims.x(), nxy = nx * dims.y();
+  std::size_t updates = 0;
+
+  for (int k = lo.z(); k <= hi.z(); ++k) {
+    for (int j = lo.y(); j <= hi.y(); ++j) {
+      const Vec3 a0 = R_CW * (Vec3(lo.x() + 0.5, j + 0.5, k + 0.5) - o_v) * r;  // p_C at i = lo.x()
+      double ilo = 0.0, ihi = hi.x() - lo.x();
+      clipLinear(a0.z() - kMinZ, step_x.z(), ilo, ihi);
+      clipLinear(far_m - a0.z(), -step_x.z(), ilo, ihi);
+      clipLinear(a0.x() - su_lo * a0.z(), step_x.x() - su_lo * step_x.z(), ilo, ihi);
+      clipLinear(su_hi * a0.z() - a0.x(), su_hi * step_x.z() - step_x.x(), ilo, ihi);
+      clipLinear(a0.y() - sv_lo * a0.z(), step_x.y() - sv_lo * step_x.z(), ilo, ihi);
+      clipLinear(sv_hi * a0.z() - a0.y(), sv_hi * step_x.z() - step_x.y(), ilo, ihi);
+      // One voxel of slack either side; the exact test is done per voxel below.
+      const int i0 = std::max(0, static_cast<int>(std::ceil(ilo)) - 1);
+      const int i1 = std::min(hi.x() - lo.x(), static_cast<int>(std::floor(ihi)) + 1);
+      if (i0 > i1) continue;
+      const float ax = static_cast<float>(a0.x()), ay = static_cast<float>(a0.y()), az = static_cast<float>(a0.z());
+      const float sx = static_cast<float>(step_x.x()), sy = static_cast<float>(step_x.y()),
+                  sz = static_cast<float>(step_x.z());
+      const std::size_t row_base = k * nxy + j * nx + lo.x();
+      for (int i = i0; i <= i1; ++i) {
+        const float fi = static_cast<float>(i);
+        const float z = az + fi * sz;
+        if (!(z > static_cast<float>(kMinZ)) || z > far_m) continue;
+        const float x = ax + fi * sx, y = ay + fi * sy;
+        const float inv_z = 1.0f / z;
+        const int u = floorToInt(ff * x * inv_z + fcx + 0.5f);
+        const int v = floorToInt(ff * y * inv_z + fcy + 0.5f);
+        if (u < 0 || u >= W || v < 0 || v >= H) continue;
+        const std::size_t idx = row_base + i;
+        if (map.scratch(idx)) continue;  // already updated by the band pass (Algorithm 1, l. 9)
+        const float d = img[v * W + u];
+        if (d > 0.0f && d < d_max) {
+          const float sdf_z = d - z;
+          if (sdf_z > trunc_m) {
+            map.fuse(idx, 1.0f, 1);
+          } else {
+            // Along-ray signed distance = z-distance · |p_C| / z.
+            const float ray_scale = std::sqrt(x * x + y * y + z * z) * inv_z;
+            const float dn = std::min(sdf_z * ray_scale * inv_trunc, 1.0f);
+            if (dn < -kShell) continue;  // occluded by the measured surface
+            map.fuse(idx, dn, 1);
+          }
+        } else if (no_return_is_far && std::isfinite(d) && (d == 0.0f || d >= d_max)) {
+          map.fuse(idx, 1.0f, 1);
+        } else {
+          continue;
+        }
+        ++updates;
+      }
+    }
+  }
+  st.projection_updates = updates;
+}
+
+}  // namespace voxplore

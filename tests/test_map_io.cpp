@@ -1,0 +1,141 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "sim/box_world.hpp"
+#include "voxplore/core/depth_integrator.hpp"
+#include "voxplore/core/error.hpp"
+#include "voxplore/core/map_io.hpp"
+
+using namespace voxplore;
+
+namespace {
+
+OccupancyMap exploredRoom() {
+  sim::BoxWorld world(sim::Aabb{Vec3(-1.53, -1.21, 0.0), Vec3(1.47, 1.29, 2.4)});
+  world.addSolid(sim::Aabb{Vec3(0.2, -0.3, 0.0), Vec3(0.7, 0.4, 0.9)});
+  MapConfig c;
+  c.box_min_W = Vec3(-2.0, -1.6, -0.3);
+  c.box_max_W = Vec3(2.0, 1.6, 2.7);
+  c.resolution_m = 0.1;
+  c.frontier_requires_no_occupied_neighbour = true;
+  OccupancyMap map(c);
+  const PinholeCamera cam(CameraConfig::flybo());
+  DepthIntegrator integrator(cam);
+  for (int y = 0; y < 5; ++y) {
+    const Transform T = cameraPose(Vec3(-0.6, 0.1 * y, 1.2), 1.2 * y, 0.2 * (y - 2));
+    integrator.integrate(world.render(cam, T), T, map);
+  }
+  return map;
+}
+
+std::string bytesOf(const OccupancyMap& m) {
+  std::ostringstream os;
+  saveMap(m, os);
+  return os.str();
+}
+
+std::string expectFormatError(const std::string& bytes) {
+  std::istringstream is(bytes);
+  try {
+    loadMap(is);
+  } catch (const FormatError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "a bad map file was accepted";
+  return {};
+}
+
+}  // namespace
+
+TEST(MapIo, SaveLoadRoundTripsBitForBit) {
+  const OccupancyMap map = exploredRoom();
+  ASSERT_GT(map.numOccupied(), 500u);
+  ASSERT_GT(map.numFrontiers(), 100u);
+  const std::string bytes = bytesOf(map);
+  EXPECT_EQ(bytes.size(), 8 + 4 + 6 * 8 + 8 + 8 + 4 + 2 + 12 + 8 + map.numVoxels() * 6 + 4);
+  std::istringstream is(bytes);
+  const OccupancyMap back = loadMap(is);
+  EXPECT_EQ(bytesOf(back), bytes);
+  ASSERT_EQ(back.numVoxels(), map.numVoxels());
+  EXPECT_EQ(back.dims(), map.dims());
+  EXPECT_EQ(back.config().frontier_requires_no_occupied_neighbour, true);
+  for (std::size_t i = 0; i < map.numVoxels(); ++i) {
+    const Voxel &a = map.voxel(i), &b = back.voxel(i);
+    ASSERT_EQ(a.weight, b.weight);
+    ASSERT_EQ(a.state, b.state);
+    ASSERT_EQ(a.flags & kFrontierFlag, b.flags & kFrontierFlag);
+    if (a.weight) {
+      ASSERT_EQ(a.tsdf, b.tsdf);
+    }
+  }
+  EXPECT_EQ(back.numFree(), map.numFree());
+  EXPECT_EQ(back.numOccupied(), map.numOccupied());
+  EXPECT_EQ(back.numFrontiers(), map.numFrontiers());
+  EXPECT_EQ(back.frontierIndices(), map.frontierIndices());
+}
+
+TEST(MapIo, FileRoundTrip) {
+  const OccupancyMap map = exploredRoom();
+  const std::string path = ::testing::TempDir() + "voxplore_map_io_test.vxm";
+  saveMap(map, path);
+  const OccupancyMap back = loadMap(path);
+  EXPECT_EQ(bytesOf(back), bytesOf(map));
+  std::remove(path.c_str());
+  EXPECT_THROW(loadMap(path), Error);  // missing file
+  EXPECT_THROW(saveMap(map, "/nonexistent-dir/x.vxm"), Error);
+}
+
+TEST(MapIo, EveryFlippedByteIsDetected) {
+  const OccupancyMap map = exploredRoom();
+  const std::string bytes = bytesOf(map);
+  // Every header byte, then a stride through the voxels, and the checksum itself.
+  std::vector<std::size_t> where;
+  for (std::size_t i = 0; i < 120; ++i) where.push_back(i);
+  for (std::size_t i = 120; i < bytes.size(); i += 997) where.push_back(i);
+  for (std::size_t i = bytes.size() - 4; i < bytes.size(); ++i) where.push_back(i);
+  for (const std::size_t i : where) {
+    std::string bad = bytes;
+    bad[i] = static_cast<char>(bad[i] ^ 0x10);
+    const std::string msg = expectFormatError(bad);
+    EXPECT_FALSE(msg.empty()) << "flip at byte " << i;
+  }
+  std::string bad = bytes;
+  bad[bytes.size() / 2] = static_cast<char>(bad[bytes.size() / 2] ^ 0x01);
+  EXPECT_NE(expectFormatError(bad).find("checksum"), std::string::npos);
+}
+
+TEST(MapIo, TruncatedOrForeignFilesAreRefusedWithAReason) {
+  const std::string bytes = bytesOf(exploredRoom());
+  EXPECT_NE(expectFormatError(bytes.substr(0, 5)).find("truncated"), std::string::npos);
+  EXPECT_NE(expectFormatError(bytes.substr(0, 60)).find("truncated"), std::string::npos);
+  EXPECT_NE(expectFormatError(bytes.substr(0, bytes.size() - 1000)).find("truncated"), std::string::npos);
+  EXPECT_NE(expectFormatError(bytes + "x").find("does not match"), std::string::npos);
+  EXPECT_NE(expectFormatError("PK\x03\x04 this is a zip file, not a map....").find("magic"), std::string::npos);
+  std::string v2 = bytes;
+  v2[8] = 2;
+  EXPECT_NE(expectFormatError(v2).find("version 2"), std::string::npos);
+  EXPECT_FALSE(expectFormatError("").empty());
+}
+
+TEST(MapIo, PlyExportWritesTheSelectedVoxels) {
+  const OccupancyMap map = exploredRoom();
+  const std::string path = ::testing::TempDir() + "voxplore_map_io_test.ply";
+  EXPECT_EQ(writeVoxelsPly(map, VoxelSelection::kOccupied, path), map.numOccupied());
+  std::ifstream f(path, std::ios::binary);
+  std::string header, line;
+  while (std::getline(f, line)) {
+    header += line + "\n";
+    if (line == "end_header") break;
+  }
+  EXPECT_NE(header.find("element vertex " + std::to_string(map.numOccupied())), std::string::npos);
+  const std::streampos body = f.tellg();
+  f.seekg(0, std::ios::end);
+  EXPECT_EQ(static_cast<std::size_t>(f.tellg() - body), map.numOccupied() * 15);
+  EXPECT_EQ(writeVoxelsPly(map, VoxelSelection::kFrontier, path), map.numFrontiers());
+  EXPECT_EQ(writeVoxelsPly(map, VoxelSelection::kFree, path), map.numFree());
+  std::remove(path.c_str());
+}
