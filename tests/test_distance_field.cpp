@@ -190,7 +190,7 @@ TEST(DistanceField, AllFreeReadsClipAndAllObstacleReadsZero) {
 void scramble(OccupancyMap& map, const IndexBox& box, int count, std::mt19937& rng) {
   const Index3 e = box.max - box.min;
   int to_obstacle = 0, to_free = 0;
-  for (int tries = 0; (to_obstacle < count || to_free < count) && tries < 100 * count; ++tries) {
+  for (int tries = 0; (to_obstacle < count || to_free < count) && tries < 2000 * count; ++tries) {
     const Index3 p = box.min + Index3(static_cast<int>(rng() % e.x()), static_cast<int>(rng() % e.y()),
                                       static_cast<int>(rng() % e.z()));
     const VoxelState s = map.state(p);
@@ -239,6 +239,15 @@ TEST(DistanceField, RegionRecomputeMatchesBruteForce) {
     EXPECT_EQ(df.data(), after);
     df.computeRegion(map, IndexBox{});
     EXPECT_EQ(df.data(), after);
+    // A box reaching beyond the grid where it touches the grid's faces is clipped to it.
+    IndexBox wild = rc.box;
+    for (int a = 0; a < 3; ++a) {
+      if (wild.min[a] == 0) wild.min[a] = -1000;
+      if (wild.max[a] == rc.dims[a]) wild.max[a] = 1000000;
+    }
+    scramble(map, rc.box, 3, rng);
+    df.computeRegion(map, wild);
+    EXPECT_EQ(countMismatches(df, map, bruteForce(map, clip), "computeRegion, box beyond the grid"), 0);
   }
 }
 

@@ -104,10 +104,10 @@ TEST(OccupancyMap, HandBuiltFrontiersAreExactlyTheExpectedSet) {
     if (!variant) {
       EXPECT_EQ(frontierSet(m), (S{{1, 2, 0}, {2, 1, 0}, {2, 3, 0}}));
     } else {
-      // (1, 2) touches the occupied (1, 3): not a frontier in the original code's variant.
-      EXPECT_EQ(frontierSet(m), (S{{2, 1, 0}, {2, 3, 0}}));
+      // (1, 2) and (2, 3) touch the occupied (1, 3): not frontiers in the original code's variant.
+      EXPECT_EQ(frontierSet(m), (S{{2, 1, 0}}));
     }
-    EXPECT_EQ(m.numFrontiers(), variant ? 2u : 3u);
+    EXPECT_EQ(m.numFrontiers(), variant ? 1u : 3u);
 
     m.setState(Index3(2, 2, 0), VoxelState::kUnknown);
     m.setState(Index3(2, 1, 0), VoxelState::kFree);

@@ -74,7 +74,13 @@ struct HitPoint {
   float x, y, z;  // map-relative, voxel units
 };
 
+struct BandOp {
+  std::uint32_t idx;  // voxel
+  float d;            // normalised signed distance measured for it
+};
+
 constexpr std::uint32_t kOutside = 0xFFFFFFFFu;  // hit off the grid
+constexpr std::uint32_t kNone = 0xFFFFFFFEu;     // no valid reading
 
 inline int floorToInt(float x) {
   const int i = static_cast<int>(x);
@@ -90,9 +96,12 @@ struct DepthIntegrator::Impl {
   std::vector<HitPoint> hit_points;
   std::vector<std::uint32_t> hit_voxels;
   KeySet outside_hits;
+  std::vector<BandOp> band_ops;
   // Per-row scratch: pixel coordinates, valid depth (-1 if none), hit voxel index.
   std::vector<float> pixel_u, row_depth;
-  std::vector<std::uint32_t> row_index;
+  std::vector<std::uint32_t> row_cand;
+  std::vector<std::uint32_t> row_index_b, row_index_c;  // hit voxels of this and the previous row
+  std::vector<std::uint8_t> row_keep;
   std::vector<std::size_t> touched;  // Q of Algorithm 1: voxels updated by the band pass
 
   void pixelPass(const DepthImage& depth, const Mat3& R_WC, const Vec3& o_v, double inv_r, OccupancyMap& map,
@@ -162,8 +171,11 @@ void DepthIntegrator::Impl::pixelPass(const DepthImage& depth, const Mat3& R_WC,
     pixel_u.resize(W);
     for (int u = 0; u < W; ++u) pixel_u[u] = static_cast<float>(u);
     row_depth.resize(W);
-    row_index.resize(W);
+    row_cand.resize(W);
+    row_keep.assign((W + 7) / 8 * 8, 0);
   }
+  row_index_b.assign(W, kNone);
+  row_index_c.assign(W, kNone);
   const std::uint32_t nx = map.dims().x(), ny = map.dims().y(), nz = map.dims().z();
   std::size_t n_valid = 0, n_no_return = 0;
   float max_d = 0.0f;
@@ -172,7 +184,9 @@ void DepthIntegrator::Impl::pixelPass(const DepthImage& depth, const Mat3& R_WC,
     const float bx = static_cast<float>(base.x()), by = static_cast<float>(base.y()), bz = static_cast<float>(base.z());
     const float* row = depth.row(v);
     float* dv = row_depth.data();
-    std::uint32_t* L = row_index.data();
+    // Hit voxel of each pixel for this row and the previous one (two buffers, swapped).
+    std::uint32_t* L = (v & 1) ? row_index_b.data() : row_index_c.data();
+    const std::uint32_t* Lup = (v & 1) ? row_index_c.data() : row_index_b.data();
     const float* fu = pixel_u.data();
     // Branch-free passes over the row, vectorised by the compiler: classification and the
     // linear index of every pixel's hit voxel (kOutside when the hit is off the grid). 0 and
@@ -205,16 +219,37 @@ void DepthIntegrator::Impl::pixelPass(const DepthImage& depth, const Mat3& R_WC,
       const std::uint32_t j = static_cast<std::uint32_t>(floorToInt(oy + d * (by + fu[u] * dy)));
       const std::uint32_t k = static_cast<std::uint32_t>(floorToInt(oz + d * (bz + fu[u] * dz)));
       const bool inside = (i < nx) & (j < ny) & (k < nz);
-      L[u] = inside ? (k * ny + j) * nx + i : kOutside;
+      const std::uint32_t idx = inside ? (k * ny + j) * nx + i : kOutside;
+      L[u] = dv[u] < 0.0f ? kNone : idx;
     }
     n_valid += row_valid;
     n_no_return += row_no_return;
     // The first pixel (raster order) that hits a voxel stands for it: its measured point is
-    // where the voxel's band ray goes. Consecutive pixels mostly hit the same few voxels,
-    // so the flag test stays in cache and its branch is predictable.
-    for (int u = 0; u < W; ++u) {
+    // where the voxel's band ray goes. A pixel hitting the voxel of its left or upper
+    // neighbour cannot be first; the others are marked (vectorised), gathered by scanning the
+    // marks eight at a time, and their voxels' flags tested, fetched ahead (scattered loads).
+    std::uint8_t* keep = row_keep.data();
+    keep[0] = L[0] != kNone && (L[0] == kOutside || L[0] != Lup[0]);
+    for (int u = 1; u < W; ++u) {
+      const std::uint32_t idx = L[u];
+      keep[u] = (idx != kNone) & ((idx == kOutside) | ((idx != L[u - 1]) & (idx != Lup[u])));
+    }
+    std::uint32_t n_cand = 0;
+    std::uint32_t* cand = row_cand.data();
+    for (int u0 = 0; u0 < W; u0 += 8) {
+      std::uint64_t word;
+      std::memcpy(&word, keep + u0, 8);  // row_keep is padded to a multiple of 8
+      while (word) {
+        const int b = __builtin_ctzll(word) >> 3;
+        cand[n_cand++] = static_cast<std::uint32_t>(u0 + b);
+        word &= ~(0xFFull << (8 * b));
+      }
+    }
+    const Voxel* voxels = map.voxels().data();
+    for (std::uint32_t n = 0; n < n_cand; ++n) {
+      if (n + 8 < n_cand && L[cand[n + 8]] != kOutside) __builtin_prefetch(voxels + L[cand[n + 8]], 1);
+      const int u = static_cast<int>(cand[n]);
       const float d = dv[u];
-      if (d < 0.0f) continue;
       const std::uint32_t idx = L[u];
       if (idx != kOutside) {
         if (map.testAndSetScratch(idx, kScratchFlag2)) continue;
@@ -241,6 +276,7 @@ void DepthIntegrator::Impl::bandPass(const Vec3& o_v, OccupancyMap& map, Integra
   const float inv_trunc = static_cast<float>(1.0 / trunc_v);
   const std::size_t nx = dims.x(), nxy = nx * dims.y();
   std::size_t updates = 0;
+  band_ops.clear();
   for (const HitPoint& h : hit_points) {
     const Vec3 m(h.x, h.y, h.z);
     Vec3 dir = m - o_v;
@@ -285,17 +321,27 @@ void DepthIntegrator::Impl::bandPass(const Vec3& o_v, OccupancyMap& map, Integra
       // lies on the ray, so grazing rays do not pull voxels behind a wall in front of it.
       const double t_out = std::min(t_max[a], t1);
       const float d = std::min(static_cast<float>(dist - 0.5 * (t_in + t_out)) * inv_trunc, 1.0f);
-      if (d >= -kShell) {
-        map.fuse(idx, d, 1);
-        ++updates;
-      }
-      if (!map.testAndSetScratch(idx)) touched.push_back(idx);
+      band_ops.push_back({static_cast<std::uint32_t>(idx), d});
       if (t_max[a] > t1) break;
       c[a] += step[a];
       if (c[a] < 0 || c[a] >= dims[a]) break;
       t_in = t_max[a];
       t_max[a] += t_delta[a];
     }
+  }
+  // The updates, apart from the traversal so that the scattered voxels can be fetched ahead
+  // (the band pass is bound by memory latency, not arithmetic).
+  constexpr std::size_t kAhead = 16;
+  const Voxel* voxels = map.voxels().data();
+  const std::size_t n_ops = band_ops.size();
+  for (std::size_t n = 0; n < n_ops; ++n) {
+    if (n + kAhead < n_ops) __builtin_prefetch(voxels + band_ops[n + kAhead].idx, 1);
+    const BandOp op = band_ops[n];
+    if (op.d >= -kShell) {
+      map.fuse(op.idx, op.d, 1);
+      ++updates;
+    }
+    if (!map.testAndSetScratch(op.idx)) touched.push_back(op.idx);
   }
   st.band_updates = updates;
 }

@@ -44,9 +44,9 @@
 namespace voxplore {
 namespace {
 
-/// Number of adjacent x-columns gathered per z-pass batch: 16 int32 = one 64-byte cache line
-/// per z-level and column group.
-constexpr int kBatch = 16;
+/// Number of adjacent x-columns gathered per z-pass batch: 32 int32 = two whole 64-byte cache
+/// lines per z-level, and the batch (32 x nz x 4 bytes) stays in L1. 16..64 measured alike.
+constexpr int kBatch = 32;
 
 /// Largest squared distance kept as a float lookup table (larger caps compute sqrt per voxel).
 constexpr std::int32_t kMaxTable = 1 << 22;
@@ -256,12 +256,12 @@ void DistanceField::solveBox(const OccupancyMap& map, const IndexBox& solve, con
     // dependency chain, interleaving independent rows hides its latency.
     const Voxel* rows = vox.data() + static_cast<std::size_t>(z) * nxy +
                         static_cast<std::size_t>(solve.min.y()) * nx + solve.min.x();
-    int yl = 0;
-    for (; yl + 4 <= sy; yl += 4)
-      xPassRows<4>(rows + static_cast<std::size_t>(yl) * nx, nx, slice + static_cast<std::size_t>(yl) * sx, sx, sx, w,
+    int row = 0;
+    for (; row + 4 <= sy; row += 4)
+      xPassRows<4>(rows + static_cast<std::size_t>(row) * nx, nx, slice + static_cast<std::size_t>(row) * sx, sx, sx, w,
                    sq_of_dx);
-    for (; yl < sy; ++yl)
-      xPassRows<1>(rows + static_cast<std::size_t>(yl) * nx, nx, slice + static_cast<std::size_t>(yl) * sx, sx, sx, w,
+    for (; row < sy; ++row)
+      xPassRows<1>(rows + static_cast<std::size_t>(row) * nx, nx, slice + static_cast<std::size_t>(row) * sx, sx, sx, w,
                    sq_of_dx);
     // --- y pass on this slice while it is in cache. Consecutive lines x, x+1 share the same
     // cache lines, so the strided access costs little here.
@@ -326,11 +326,13 @@ void DistanceField::computeRegion(const OccupancyMap& map, const IndexBox& chang
   // every axis (anything farther is >= CAP, i.e. clipped). So a change can only alter voxels
   // within W of it (the write box), and those only need obstacles within W of the write box
   // (the solve box) to come out exact.
-  IndexBox write;
-  write.min = (changed.min.array() - w_).matrix().cwiseMax(Index3::Zero());
-  write.max = (changed.max.array() + w_).matrix().cwiseMin(dims_);
   map_version_ = map.version();
-  if (changed.empty() || write.empty()) return;
+  // Clip to the grid first (also keeps the growing below from overflowing on wild boxes).
+  const IndexBox inside{changed.min.cwiseMax(Index3::Zero()), changed.max.cwiseMin(dims_)};
+  if (inside.empty()) return;
+  IndexBox write;
+  write.min = (inside.min.array() - w_).matrix().cwiseMax(Index3::Zero());
+  write.max = (inside.max.array() + w_).matrix().cwiseMin(dims_);
   IndexBox solve;
   solve.min = (write.min.array() - w_).matrix().cwiseMax(Index3::Zero());
   solve.max = (write.max.array() + w_).matrix().cwiseMin(dims_);

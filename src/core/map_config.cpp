@@ -20,7 +20,7 @@ void MapConfig::validate() const {
   if (!box_max_W.allFinite()) bad("box_max_W", box_max_W.transpose(), "finite coordinates");
   if (!(resolution_m >= 0.005 && resolution_m <= 10.0)) bad("resolution_m", resolution_m, "[0.005, 10] m");
   for (int a = 0; a < 3; ++a)
-    if (!(box_max_W[a] - box_min_W[a] >= resolution_m))
+    if (!(box_max_W[a] - box_min_W[a] >= resolution_m * (1.0 - 1e-9)))
       bad("box_max_W", box_max_W.transpose(), "each coordinate at least one voxel above box_min_W");
   if (!(truncation_voxels >= 1.0 && truncation_voxels <= 20.0))
     bad("truncation_voxels", truncation_voxels, "[1, 20] voxels");
