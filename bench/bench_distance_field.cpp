@@ -230,9 +230,10 @@ int main() {
   std::printf("ms_per_full_small: %.2f\n", ts.median_s * 1e3);
   std::printf("ms_per_full_large: %.2f\n", tl.median_s * 1e3);
   for (const OccupancyMap* m : {&small, &large}) {
+    const double n = static_cast<double>(m->numVoxels());
+    const double free = static_cast<double>(m->numFree()), occ = static_cast<double>(m->numOccupied());
     std::printf("map %dx%dx%d: free %.1f%%, occupied %.1f%%, unknown %.1f%%\n", m->dims().x(), m->dims().y(),
-                m->dims().z(), 100.0 * m->numFree() / m->numVoxels(), 100.0 * m->numOccupied() / m->numVoxels(),
-                100.0 * (m->numVoxels() - m->numFree() - m->numOccupied()) / m->numVoxels());
+                m->dims().z(), 100.0 * free / n, 100.0 * occ / n, 100.0 * (n - free - occ) / n);
   }
 
   std::vector<float> naive;

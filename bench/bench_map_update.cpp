@@ -98,6 +98,7 @@ int main(int argc, char** argv) {
   std::vector<double> ms;
   IntegrationStats last;
   std::size_t band = 0, proj = 0, hits = 0;
+  std::vector<double> t_pixel, t_band, t_proj, t_front;
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const auto t0 = Clock::now();
     last = integrator.integrate(frames[k], poses[k], map);
@@ -105,6 +106,10 @@ int main(int argc, char** argv) {
     band += last.band_updates;
     proj += last.projection_updates;
     hits += last.hit_voxels;
+    t_pixel.push_back(last.pixel_ms);
+    t_band.push_back(last.band_ms);
+    t_proj.push_back(last.projection_ms);
+    t_front.push_back(last.frontier_ms);
   }
 
   std::size_t leaves = 0, leaves_disc = 0;
@@ -127,6 +132,8 @@ int main(int argc, char** argv) {
               *std::max_element(ms.begin(), ms.end()), map.exploredVolume_m3(), map.numOccupied(), map.numFrontiers(),
               static_cast<double>(hits) / frames.size(), static_cast<double>(band) / frames.size(),
               static_cast<double>(proj) / frames.size());
+  std::printf("voxplore steps, median ms: pixels %.3f, band (a) %.3f, projection (b) %.3f, frontiers (c) %.3f\n",
+              median(t_pixel), median(t_band), median(t_proj), median(t_front));
   std::printf("octomap: leaves %zu (discretized: %zu)\n", leaves, leaves_disc);
   return 0;
 }

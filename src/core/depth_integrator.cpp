@@ -16,6 +16,7 @@
 #include "voxplore/core/depth_integrator.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -102,6 +103,7 @@ struct DepthIntegrator::Impl {
   std::vector<std::uint32_t> row_cand;
   std::vector<std::uint32_t> row_index_b, row_index_c;  // hit voxels of this and the previous row
   std::vector<std::uint8_t> row_keep;
+  std::vector<std::int32_t> row_pixel;  // projection pass: pixel of each voxel of a grid row
   std::vector<std::size_t> touched;  // Q of Algorithm 1: voxels updated by the band pass
 
   void pixelPass(const DepthImage& depth, const Mat3& R_WC, const Vec3& o_v, double inv_r, OccupancyMap& map,
@@ -132,6 +134,11 @@ IntegrationStats DepthIntegrator::integrate(const DepthImage& depth, const Trans
   // Camera centre in map-relative voxel units: voxel (i, j, k) spans [i, i+1) × …
   const Vec3 o_v = (T_WC.translation() - map.origin_W()) * inv_r;
 
+  using Clock = std::chrono::steady_clock;
+  const auto ms = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
+  const auto t0 = Clock::now();
   float max_valid_depth = 0.0f;
   bool any_no_return = false;
   impl_->hit_points.clear();
@@ -140,9 +147,11 @@ IntegrationStats DepthIntegrator::integrate(const DepthImage& depth, const Trans
   impl_->pixelPass(depth, R_WC, o_v, inv_r, map, st, max_valid_depth, any_no_return);
   for (const std::uint32_t i : impl_->hit_voxels) map.clearScratch(i, kScratchFlag2);
   st.hit_voxels = impl_->hit_points.size();
+  const auto t1 = Clock::now();
 
   impl_->touched.clear();
   impl_->bandPass(o_v, map, st);
+  const auto t2 = Clock::now();
 
   // Step (b) reaches d_max when no-return pixels mean "far"; otherwise only as deep as the
   // farthest measured surface plus its band.
@@ -150,9 +159,15 @@ IntegrationStats DepthIntegrator::integrate(const DepthImage& depth, const Trans
   float far_m = std::min(d_max, max_valid_depth + static_cast<float>(map.config().truncationM()));
   if (any_no_return && map.config().no_return_is_far) far_m = d_max;
   if (far_m > 0.0f) impl_->projectionPass(depth, R_WC, o_v, far_m, map, st);
+  const auto t3 = Clock::now();
 
   for (const std::size_t i : impl_->touched) map.clearScratch(i);
   st.state_changes = map.commitUpdate();
+  const auto t4 = Clock::now();
+  st.pixel_ms = ms(t0, t1);
+  st.band_ms = ms(t1, t2);
+  st.projection_ms = ms(t2, t3);
+  st.frontier_ms = ms(t3, t4);
   return st;
 }
 
@@ -229,10 +244,18 @@ void DepthIntegrator::Impl::pixelPass(const DepthImage& depth, const Mat3& R_WC,
     // neighbour cannot be first; the others are marked (vectorised), gathered by scanning the
     // marks eight at a time, and their voxels' flags tested, fetched ahead (scattered loads).
     std::uint8_t* keep = row_keep.data();
-    keep[0] = L[0] != kNone && (L[0] == kOutside || L[0] != Lup[0]);
-    for (int u = 1; u < W; ++u) {
+    // (The upper-left and upper-right neighbours are checked too: voxel footprints drift
+    // sideways from row to row.)
+    keep[0] = L[0] != kNone && (L[0] == kOutside || (L[0] != Lup[0] && L[0] != Lup[1]));
+    for (int u = 1; u < W - 1; ++u) {
       const std::uint32_t idx = L[u];
-      keep[u] = (idx != kNone) & ((idx == kOutside) | ((idx != L[u - 1]) & (idx != Lup[u])));
+      keep[u] = (idx != kNone) & ((idx == kOutside) | ((idx != L[u - 1]) & (idx != Lup[u]) & (idx != Lup[u - 1]) &
+                                                       (idx != Lup[u + 1])));
+    }
+    {
+      const int u = W - 1;
+      const std::uint32_t idx = L[u];
+      keep[u] = (idx != kNone) & ((idx == kOutside) | ((idx != L[u - 1]) & (idx != Lup[u]) & (idx != Lup[u - 1])));
     }
     std::uint32_t n_cand = 0;
     std::uint32_t* cand = row_cand.data();
@@ -393,6 +416,7 @@ void DepthIntegrator::Impl::projectionPass(const DepthImage& depth, const Mat3& 
   const float* img = depth.data();
   const std::size_t nx = dims.x(), nxy = nx * dims.y();
   std::size_t updates = 0;
+  if (row_pixel.size() < nx) row_pixel.resize(nx);
 
   for (int k = lo.z(); k <= hi.z(); ++k) {
     for (int j = lo.y(); j <= hi.y(); ++j) {
@@ -412,25 +436,42 @@ void DepthIntegrator::Impl::projectionPass(const DepthImage& depth, const Mat3& 
       const float sx = static_cast<float>(step_x.x()), sy = static_cast<float>(step_x.y()),
                   sz = static_cast<float>(step_x.z());
       const std::size_t row_base = k * nxy + j * nx + lo.x();
-      for (int i = i0; i <= i1; ++i) {
-        const float fi = static_cast<float>(i);
+      // Phase 1, vectorised: the pixel each voxel centre of the row projects to (eq. 3.1
+      // inverse), -1 when it is outside the image or the depth range.
+      std::int32_t* pix = row_pixel.data();
+      const int n = i1 - i0 + 1;
+      for (int m = 0; m < n; ++m) {
+        const float fi = static_cast<float>(i0 + m);
         const float z = az + fi * sz;
-        if (!(z > static_cast<float>(kMinZ)) || z > far_m) continue;
         const float x = ax + fi * sx, y = ay + fi * sy;
-        const float inv_z = 1.0f / z;
+        const bool in_range = (z > static_cast<float>(kMinZ)) & (z <= far_m);
+        const float inv_z = 1.0f / (in_range ? z : 1.0f);
         const int u = floorToInt(ff * x * inv_z + fcx + 0.5f);
         const int v = floorToInt(ff * y * inv_z + fcy + 0.5f);
-        if (u < 0 || u >= W || v < 0 || v >= H) continue;
-        const std::size_t idx = row_base + i;
+        const bool in_image = (static_cast<unsigned>(u) < static_cast<unsigned>(W)) &
+                              (static_cast<unsigned>(v) < static_cast<unsigned>(H));
+        pix[m] = (in_range & in_image) ? v * W + u : -1;
+      }
+      // Phase 2: classify against the measured depth and fuse; the image reads are
+      // scattered, so they are fetched ahead.
+      constexpr int kAhead = 8;
+      for (int m = 0; m < n; ++m) {
+        if (m + kAhead < n && pix[m + kAhead] >= 0) __builtin_prefetch(img + pix[m + kAhead]);
+        const std::int32_t p = pix[m];
+        if (p < 0) continue;
+        const std::size_t idx = row_base + i0 + m;
+        const float d = img[p];
         if (map.scratch(idx)) continue;  // already updated by the band pass (Algorithm 1, l. 9)
-        const float d = img[v * W + u];
+        const float fi = static_cast<float>(i0 + m);
+        const float z = az + fi * sz;
         if (d > 0.0f && d < d_max) {
           const float sdf_z = d - z;
           if (sdf_z > trunc_m) {
             map.fuse(idx, 1.0f, 1);
           } else {
             // Along-ray signed distance = z-distance · |p_C| / z.
-            const float ray_scale = std::sqrt(x * x + y * y + z * z) * inv_z;
+            const float x = ax + fi * sx, y = ay + fi * sy;
+            const float ray_scale = std::sqrt(x * x + y * y + z * z) / z;
             const float dn = std::min(sdf_z * ray_scale * inv_trunc, 1.0f);
             if (dn < -kShell) continue;  // occluded by the measured surface
             map.fuse(idx, dn, 1);

@@ -35,6 +35,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -189,29 +190,49 @@ void transformLine(std::int32_t* f, std::ptrdiff_t stride_rt, int n, std::int32_
   emit(n - 1);
 }
 
-/// x pass for kRows rows (voxel rows `row_stride` apart, output rows `out_stride` apart, n
-/// voxels each): out = min(dx^2, cap) via sq_of_dx, dx = distance along x to the nearest
-/// obstacle in the row, saturated at w.
-template <int kRows>
-void xPassRows(const Voxel* rows, std::size_t row_stride, std::int32_t* out, std::size_t out_stride, int n,
-               std::int32_t w, const std::int32_t* sq_of_dx) {
-  std::int32_t d[kRows];
-  // Branch-free updates: obstacles are scattered, a branch on them mispredicts often.
-  for (int r = 0; r < kRows; ++r) d[r] = w;
-  for (int x = 0; x < n; ++x)
-    for (int r = 0; r < kRows; ++r) {
-      const std::int32_t free_mask = -static_cast<std::int32_t>(rows[r * row_stride + x].state == VoxelState::kFree);
-      d[r] = std::min(d[r] + 1, w) & free_mask;
-      out[r * out_stride + x] = d[r];
-    }
-  for (int r = 0; r < kRows; ++r) d[r] = w;
-  for (int x = n - 1; x >= 0; --x)
-    for (int r = 0; r < kRows; ++r) {
-      const std::int32_t free_mask = -static_cast<std::int32_t>(rows[r * row_stride + x].state == VoxelState::kFree);
-      d[r] = std::min(d[r] + 1, w) & free_mask;
-      std::int32_t& o = out[r * out_stride + x];
-      o = sq_of_dx[std::min(d[r], o)];
-    }
+/// One step of the x-pass sweep: distance to the last obstacle seen, saturated at w.
+/// Branch-free: obstacles are scattered, a branch on them mispredicts often.
+inline std::int32_t sweepStep(std::int32_t d, const Voxel& v, std::int32_t w) {
+  return std::min(d + 1, w) & -static_cast<std::int32_t>(v.state == VoxelState::kFree);
+}
+
+/// x pass for one row of n voxels: out = min(dx^2, cap) via sq_of_dx, dx = distance along x
+/// to the nearest obstacle in the row (forward then backward sweep), saturated at w.
+inline void xPassRow(const Voxel* row, std::int32_t* out, int n, std::int32_t w, const std::int32_t* sq_of_dx) {
+  std::int32_t d = w;
+  for (int x = 0; x < n; ++x) out[x] = d = sweepStep(d, row[x], w);
+  d = w;
+  for (int x = n - 1; x >= 0; --x) {
+    d = sweepStep(d, row[x], w);
+    out[x] = sq_of_dx[std::min(d, out[x])];
+  }
+}
+
+/// The same for four rows at once (voxel rows `rs` apart, output rows `os` apart): each sweep
+/// is a serial dependency chain, interleaving four independent ones hides its latency.
+/// Written out by hand so that it does not depend on the optimiser unrolling.
+inline void xPassRows4(const Voxel* row, std::size_t rs, std::int32_t* out, std::size_t os, int n, std::int32_t w,
+                       const std::int32_t* sq_of_dx) {
+  const Voxel *r0 = row, *r1 = row + rs, *r2 = row + 2 * rs, *r3 = row + 3 * rs;
+  std::int32_t *o0 = out, *o1 = out + os, *o2 = out + 2 * os, *o3 = out + 3 * os;
+  std::int32_t d0 = w, d1 = w, d2 = w, d3 = w;
+  for (int x = 0; x < n; ++x) {
+    o0[x] = d0 = sweepStep(d0, r0[x], w);
+    o1[x] = d1 = sweepStep(d1, r1[x], w);
+    o2[x] = d2 = sweepStep(d2, r2[x], w);
+    o3[x] = d3 = sweepStep(d3, r3[x], w);
+  }
+  d0 = d1 = d2 = d3 = w;
+  for (int x = n - 1; x >= 0; --x) {
+    d0 = sweepStep(d0, r0[x], w);
+    d1 = sweepStep(d1, r1[x], w);
+    d2 = sweepStep(d2, r2[x], w);
+    d3 = sweepStep(d3, r3[x], w);
+    o0[x] = sq_of_dx[std::min(d0, o0[x])];
+    o1[x] = sq_of_dx[std::min(d1, o1[x])];
+    o2[x] = sq_of_dx[std::min(d2, o2[x])];
+    o3[x] = sq_of_dx[std::min(d3, o3[x])];
+  }
 }
 
 }  // namespace
@@ -252,17 +273,15 @@ void DistanceField::solveBox(const OccupancyMap& map, const IndexBox& solve, con
     std::int32_t* slice = in_place ? plane : slice_.data();
     // --- x pass: distance along x to the nearest obstacle in the row, by a forward and a
     // backward sweep (f is 0 or infinite here, so no envelope is needed). Counts saturate at
-    // w: anything >= w squares to >= cap. Rows go four at a time: each sweep is a serial
-    // dependency chain, interleaving independent rows hides its latency.
+    // w: anything >= w squares to >= cap. Rows go four at a time.
     const Voxel* rows = vox.data() + static_cast<std::size_t>(z) * nxy +
                         static_cast<std::size_t>(solve.min.y()) * nx + solve.min.x();
     int row = 0;
     for (; row + 4 <= sy; row += 4)
-      xPassRows<4>(rows + static_cast<std::size_t>(row) * nx, nx, slice + static_cast<std::size_t>(row) * sx, sx, sx, w,
-                   sq_of_dx);
+      xPassRows4(rows + static_cast<std::size_t>(row) * nx, nx, slice + static_cast<std::size_t>(row) * sx, sx, sx, w,
+                 sq_of_dx);
     for (; row < sy; ++row)
-      xPassRows<1>(rows + static_cast<std::size_t>(row) * nx, nx, slice + static_cast<std::size_t>(row) * sx, sx, sx, w,
-                   sq_of_dx);
+      xPassRow(rows + static_cast<std::size_t>(row) * nx, slice + static_cast<std::size_t>(row) * sx, sx, w, sq_of_dx);
     // --- y pass on this slice while it is in cache. Consecutive lines x, x+1 share the same
     // cache lines, so the strided access costs little here.
     for (int xl = 0; xl < wx; ++xl) transformLine<0>(slice + ox + xl, sx, sy, cap, w, env);
@@ -284,9 +303,8 @@ void DistanceField::solveBox(const OccupancyMap& map, const IndexBox& solve, con
       const int nb = std::min(kBatch, wx - x0);
       const std::int32_t* src = sq_.data() + static_cast<std::size_t>(yl) * wx + x0;
       std::int32_t* buf = lines_.data();
-      if (nb == kBatch) {
-        for (int zl = 0; zl < sz; ++zl)
-          for (int b = 0; b < kBatch; ++b) buf[zl * kBatch + b] = src[zl * plane_size + b];
+      if (nb == kBatch) {  // fixed-size copies: inlined vector moves at any optimisation level
+        for (int zl = 0; zl < sz; ++zl) std::memcpy(buf + zl * kBatch, src + zl * plane_size, sizeof(std::int32_t) * kBatch);
       } else {
         for (int zl = 0; zl < sz; ++zl) std::copy(src + zl * plane_size, src + zl * plane_size + nb, buf + zl * kBatch);
       }

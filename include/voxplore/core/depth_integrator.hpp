@@ -19,6 +19,11 @@ struct IntegrationStats {
   std::size_t band_updates = 0;       ///< voxel updates by band ray casting (step a)
   std::size_t projection_updates = 0; ///< voxel updates by projection (step b)
   std::size_t state_changes = 0;      ///< voxels whose state changed (step c input)
+  // Wall time of each step, milliseconds (steady clock).
+  double pixel_ms = 0.0;       ///< back-projection and grouping of the pixels by hit voxel
+  double band_ms = 0.0;        ///< step (a)
+  double projection_ms = 0.0;  ///< step (b)
+  double frontier_ms = 0.0;    ///< step (c) and commit
 };
 
 class DepthIntegrator {
