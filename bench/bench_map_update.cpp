@@ -5,7 +5,8 @@
 //
 // Prints, one per line: ms_per_frame_median, octomap_ms_per_frame_median,
 // octomap_discretized_ms_per_frame_median, ratio_vs_octomap, ratio_vs_octomap_discretized,
-// then informative lines.
+// then informative lines. Frames are rendered beforehand; each is copied into the input buffer
+// just before its timed update (for both libraries), as a frame arrives from a driver.
 #include <octomap/octomap.h>
 
 #include <algorithm>
@@ -40,8 +41,9 @@ std::vector<double> runOctomap(const std::vector<octomap::Pointcloud>& clouds, c
   std::vector<double> ms;
   for (std::size_t k = 0; k < clouds.size(); ++k) {
     const Vec3 o = poses[k].translation();
+    const octomap::Pointcloud cloud = clouds[k];  // the frame arrives (untimed), as for voxplore
     const auto t0 = Clock::now();
-    tree.insertPointCloud(clouds[k], octomap::point3d(o.x(), o.y(), o.z()), 5.0, false, discretize);
+    tree.insertPointCloud(cloud, octomap::point3d(o.x(), o.y(), o.z()), 5.0, false, discretize);
     ms.push_back(msSince(t0));
   }
   *leaves = tree.getNumLeafNodes();
@@ -99,9 +101,13 @@ int main(int argc, char** argv) {
   IntegrationStats last;
   std::size_t band = 0, proj = 0, hits = 0;
   std::vector<double> t_pixel, t_band, t_proj, t_front;
+  DepthImage arrived;
   for (std::size_t k = 0; k < frames.size(); ++k) {
+    // The frame arrives in memory (untimed), as it does from a sensor driver or a renderer
+    // just before integration; OctoMap's clouds get the same treatment.
+    arrived = frames[k];
     const auto t0 = Clock::now();
-    last = integrator.integrate(frames[k], poses[k], map);
+    last = integrator.integrate(arrived, poses[k], map);
     ms.push_back(msSince(t0));
     band += last.band_updates;
     proj += last.projection_updates;

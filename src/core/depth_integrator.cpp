@@ -88,6 +88,82 @@ inline int floorToInt(float x) {
   return i - (x < static_cast<float>(i));
 }
 
+// The row loops below are branch-free so that the compiler vectorises them; on x86-64 they
+// are also built for AVX2 and picked at load time (8 lanes and a 32-bit multiply, which
+// plain SSE2 lacks).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define VOXPLORE_ROW_LOOP __attribute__((target_clones("avx2", "default")))
+#else
+#define VOXPLORE_ROW_LOOP
+#endif
+
+struct RowCounts {
+  std::uint32_t valid = 0;
+  std::uint32_t no_return = 0;
+  float max_depth = 0.0f;
+};
+
+// Classifies a row of depth readings: 0 < d < d_max is valid (copied to dv, others -1); 0 and
+// finite readings at or beyond d_max are "no return"; NaN, ±inf and negative readings are
+// faults (counted by elimination).
+VOXPLORE_ROW_LOOP RowCounts classifyRow(const float* row, int W, float d_max, float* dv) {
+  // Simple single-purpose loops over a row held in L1, so that each one vectorises. The
+  // counts work on the IEEE-754 bit patterns: for non-negative floats they order like the
+  // values, negative ones have the sign bit set, 0x7f800000 is +inf, above it NaN.
+  std::uint32_t dmax_bits;
+  std::memcpy(&dmax_bits, &d_max, sizeof dmax_bits);
+  for (int u = 0; u < W; ++u) dv[u] = (row[u] > 0.0f && row[u] < d_max) ? row[u] : -1.0f;
+  std::uint32_t valid_n = 0, no_return_n = 0, max_bits = 0;
+  for (int u = 0; u < W; ++u) {
+    const std::uint32_t b = __builtin_bit_cast(std::uint32_t, row[u]);
+    const std::uint32_t valid = (b - 1u) < (dmax_bits - 1u) ? 1u : 0u;  // 0 < d < d_max
+    const std::uint32_t zero = (b & 0x7fffffffu) == 0u ? 1u : 0u;
+    const std::uint32_t far = (b >= dmax_bits && b < 0x7f800000u) ? 1u : 0u;  // finite, >= d_max
+    valid_n += valid;
+    no_return_n += zero | far;
+    const std::uint32_t vb = b & (0u - valid);
+    max_bits = max_bits > vb ? max_bits : vb;
+  }
+  RowCounts rc;
+  rc.valid = valid_n;
+  rc.no_return = no_return_n;
+  std::memcpy(&rc.max_depth, &max_bits, sizeof rc.max_depth);
+  return rc;
+}
+
+// Linear index of the voxel holding each valid pixel's hit (kOutside off the grid, kNone for
+// pixels without a valid reading). Hit = o + d · (base + u · du), in voxel units (eq. 3.2).
+VOXPLORE_ROW_LOOP void hitVoxelRow(const float* dv, const float* fu, int W, float ox, float oy, float oz, float bx,
+                                   float by, float bz, float dx, float dy, float dz, std::uint32_t nx,
+                                   std::uint32_t ny, std::uint32_t nz, std::uint32_t* L) {
+  for (int u = 0; u < W; ++u) {
+    const float d = std::max(dv[u], 0.0f);
+    const std::uint32_t i = static_cast<std::uint32_t>(floorToInt(ox + d * (bx + fu[u] * dx)));
+    const std::uint32_t j = static_cast<std::uint32_t>(floorToInt(oy + d * (by + fu[u] * dy)));
+    const std::uint32_t k = static_cast<std::uint32_t>(floorToInt(oz + d * (bz + fu[u] * dz)));
+    const bool inside = (i < nx) & (j < ny) & (k < nz);
+    const std::uint32_t idx = inside ? (k * ny + j) * nx + i : kOutside;
+    L[u] = dv[u] < 0.0f ? kNone : idx;
+  }
+}
+
+// Marks the pixels that may be the first (raster order) to hit their voxel: a pixel whose
+// voxel is that of its left, upper, upper-left or upper-right neighbour cannot be (voxel
+// footprints drift sideways from row to row). Hits off the grid are always marked.
+VOXPLORE_ROW_LOOP void markFirstHits(const std::uint32_t* L, const std::uint32_t* Lup, int W, std::uint8_t* keep) {
+  keep[0] = L[0] != kNone && (L[0] == kOutside || (L[0] != Lup[0] && (W < 2 || L[0] != Lup[1])));
+  for (int u = 1; u < W - 1; ++u) {
+    const std::uint32_t idx = L[u];
+    keep[u] = (idx != kNone) &
+              ((idx == kOutside) | ((idx != L[u - 1]) & (idx != Lup[u]) & (idx != Lup[u - 1]) & (idx != Lup[u + 1])));
+  }
+  if (W > 1) {
+    const int u = W - 1;
+    const std::uint32_t idx = L[u];
+    keep[u] = (idx != kNone) & ((idx == kOutside) | ((idx != L[u - 1]) & (idx != Lup[u]) & (idx != Lup[u - 1])));
+  }
+}
+
 }  // namespace
 
 struct DepthIntegrator::Impl {
@@ -207,56 +283,18 @@ void DepthIntegrator::Impl::pixelPass(const DepthImage& depth, const Mat3& R_WC,
     // linear index of every pixel's hit voxel (kOutside when the hit is off the grid). 0 and
     // finite readings at or beyond d_max are "no return"; NaN, ±inf and negative readings
     // are faults (counted by elimination).
-    std::uint32_t row_valid = 0, row_no_return = 0;
-    constexpr float kInf = std::numeric_limits<float>::infinity();
-    for (int u = 0; u < W; ++u) {
-      const float d = row[u];
-      const bool valid = (d > 0.0f) & (d < d_max);
-      row_valid += valid;
-      row_no_return += (d == 0.0f) | ((d >= d_max) & (d < kInf));
-      dv[u] = valid ? d : -1.0f;
-    }
-    // Largest valid depth of the row, as the integer maximum of the (non-negative) IEEE-754
-    // bit patterns, which orders like the values and vectorises without fast-math.
-    std::uint32_t row_max_bits = 0;
-    for (int u = 0; u < W; ++u) {
-      const float d = std::max(dv[u], 0.0f);
-      std::uint32_t bits;
-      std::memcpy(&bits, &d, sizeof bits);
-      row_max_bits = std::max(row_max_bits, bits);
-    }
-    float row_max;
-    std::memcpy(&row_max, &row_max_bits, sizeof row_max);
-    max_d = std::max(max_d, row_max);
-    for (int u = 0; u < W; ++u) {
-      const float d = std::max(dv[u], 0.0f);
-      const std::uint32_t i = static_cast<std::uint32_t>(floorToInt(ox + d * (bx + fu[u] * dx)));
-      const std::uint32_t j = static_cast<std::uint32_t>(floorToInt(oy + d * (by + fu[u] * dy)));
-      const std::uint32_t k = static_cast<std::uint32_t>(floorToInt(oz + d * (bz + fu[u] * dz)));
-      const bool inside = (i < nx) & (j < ny) & (k < nz);
-      const std::uint32_t idx = inside ? (k * ny + j) * nx + i : kOutside;
-      L[u] = dv[u] < 0.0f ? kNone : idx;
-    }
+    RowCounts rc = classifyRow(row, W, d_max, dv);
+    max_d = std::max(max_d, rc.max_depth);
+    hitVoxelRow(dv, fu, W, ox, oy, oz, bx, by, bz, dx, dy, dz, nx, ny, nz, L);
+    const std::uint32_t row_valid = rc.valid, row_no_return = rc.no_return;
     n_valid += row_valid;
     n_no_return += row_no_return;
     // The first pixel (raster order) that hits a voxel stands for it: its measured point is
-    // where the voxel's band ray goes. A pixel hitting the voxel of its left or upper
-    // neighbour cannot be first; the others are marked (vectorised), gathered by scanning the
-    // marks eight at a time, and their voxels' flags tested, fetched ahead (scattered loads).
+    // where the voxel's band ray goes. Pixels that cannot be first are weeded out
+    // (markFirstHits), the rest gathered by scanning the marks eight at a time, and their
+    // voxels' flags tested, fetched ahead (scattered loads).
     std::uint8_t* keep = row_keep.data();
-    // (The upper-left and upper-right neighbours are checked too: voxel footprints drift
-    // sideways from row to row.)
-    keep[0] = L[0] != kNone && (L[0] == kOutside || (L[0] != Lup[0] && L[0] != Lup[1]));
-    for (int u = 1; u < W - 1; ++u) {
-      const std::uint32_t idx = L[u];
-      keep[u] = (idx != kNone) & ((idx == kOutside) | ((idx != L[u - 1]) & (idx != Lup[u]) & (idx != Lup[u - 1]) &
-                                                       (idx != Lup[u + 1])));
-    }
-    {
-      const int u = W - 1;
-      const std::uint32_t idx = L[u];
-      keep[u] = (idx != kNone) & ((idx == kOutside) | ((idx != L[u - 1]) & (idx != Lup[u]) & (idx != Lup[u - 1])));
-    }
+    markFirstHits(L, Lup, W, keep);
     std::uint32_t n_cand = 0;
     std::uint32_t* cand = row_cand.data();
     for (int u0 = 0; u0 < W; u0 += 8) {
