@@ -1,7 +1,7 @@
 // Map update speed: voxplore's DepthIntegrator vs OctoMap 1.9 insertPointCloud on the same
 // sequence of synthetic 600 × 450 depth frames (0.1 m voxels, 5 m range), single thread.
 //
-//   bench_map_update [--frames N] [--no-octomap]
+//   bench_map_update [--frames N] [--repeats R] [--no-octomap]
 //
 // Prints, one per line: ms_per_frame_median, octomap_ms_per_frame_median,
 // octomap_discretized_ms_per_frame_median, ratio_vs_octomap, ratio_vs_octomap_discretized,
@@ -35,6 +35,13 @@ double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+// Per frame, the fastest of `repeats` runs of the whole sequence, each on a fresh map: this
+// machine is a shared VM whose wall time jitters; the minimum is the repeatable figure.
+void keepMin(std::vector<double>& best, const std::vector<double>& run) {
+  if (best.empty()) best = run;
+  for (std::size_t k = 0; k < run.size(); ++k) best[k] = std::min(best[k], run[k]);
+}
+
 std::vector<double> runOctomap(const std::vector<octomap::Pointcloud>& clouds, const std::vector<Transform>& poses,
                                bool discretize, std::size_t* leaves) {
   octomap::OcTree tree(0.1);
@@ -54,14 +61,17 @@ std::vector<double> runOctomap(const std::vector<octomap::Pointcloud>& clouds, c
 
 int main(int argc, char** argv) {
   int n_frames = 60;
+  int repeats = 3;
   bool with_octomap = true;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) {
       n_frames = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) {
+      repeats = std::max(1, std::atoi(argv[++i]));
     } else if (!std::strcmp(argv[i], "--no-octomap")) {
       with_octomap = false;  // voxplore figures only (quick profiling)
     } else {
-      std::fprintf(stderr, "usage: %s [--frames N] [--no-octomap]   (N >= 1, default 60)\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--frames N] [--repeats R] [--no-octomap]   (N >= 1, default 60; R default 3)\n", argv[0]);
       return 2;
     }
   }
@@ -95,34 +105,46 @@ int main(int argc, char** argv) {
   cfg.box_min_W = box.min_W;
   cfg.box_max_W = box.max_W;
   cfg.resolution_m = 0.1;
-  OccupancyMap map(cfg);
   DepthIntegrator integrator(camera);
-  std::vector<double> ms;
-  IntegrationStats last;
+  std::vector<double> ms, t_pixel, t_band, t_proj, t_front;
   std::size_t band = 0, proj = 0, hits = 0;
-  std::vector<double> t_pixel, t_band, t_proj, t_front;
+  OccupancyMap map(cfg);
   DepthImage arrived;
-  for (std::size_t k = 0; k < frames.size(); ++k) {
-    // The frame arrives in memory (untimed), as it does from a sensor driver or a renderer
-    // just before integration; OctoMap's clouds get the same treatment.
-    arrived = frames[k];
-    const auto t0 = Clock::now();
-    last = integrator.integrate(arrived, poses[k], map);
-    ms.push_back(msSince(t0));
-    band += last.band_updates;
-    proj += last.projection_updates;
-    hits += last.hit_voxels;
-    t_pixel.push_back(last.pixel_ms);
-    t_band.push_back(last.band_ms);
-    t_proj.push_back(last.projection_ms);
-    t_front.push_back(last.frontier_ms);
+  for (int rep = 0; rep < repeats; ++rep) {
+    map.reset();
+    std::vector<double> run, r_pixel, r_band, r_proj, r_front;
+    band = proj = hits = 0;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      // The frame arrives in memory (untimed), as it does from a sensor driver or a renderer
+      // just before integration; OctoMap's clouds get the same treatment.
+      arrived = frames[k];
+      const auto t0 = Clock::now();
+      const IntegrationStats st = integrator.integrate(arrived, poses[k], map);
+      run.push_back(msSince(t0));
+      band += st.band_updates;
+      proj += st.projection_updates;
+      hits += st.hit_voxels;
+      r_pixel.push_back(st.pixel_ms);
+      r_band.push_back(st.band_ms);
+      r_proj.push_back(st.projection_ms);
+      r_front.push_back(st.frontier_ms);
+    }
+    keepMin(ms, run);
+    keepMin(t_pixel, r_pixel);
+    keepMin(t_band, r_band);
+    keepMin(t_proj, r_proj);
+    keepMin(t_front, r_front);
   }
 
   std::size_t leaves = 0, leaves_disc = 0;
   std::vector<double> oct{0.0}, oct_disc{0.0};
   if (with_octomap) {
-    oct = runOctomap(clouds, poses, false, &leaves);
-    oct_disc = runOctomap(clouds, poses, true, &leaves_disc);
+    oct.clear();
+    oct_disc.clear();
+    for (int rep = 0; rep < repeats; ++rep) {
+      keepMin(oct, runOctomap(clouds, poses, false, &leaves));
+      keepMin(oct_disc, runOctomap(clouds, poses, true, &leaves_disc));
+    }
   }
 
   const double x = median(ms), y = median(oct), z = median(oct_disc);
@@ -131,8 +153,8 @@ int main(int argc, char** argv) {
   std::printf("octomap_discretized_ms_per_frame_median: %.3f\n", z);
   std::printf("ratio_vs_octomap: %.1f\n", y / x);
   std::printf("ratio_vs_octomap_discretized: %.1f\n", z / x);
-  std::printf("frames: %zu of %dx%d, valid points per frame (mean): %.0f\n", frames.size(), camera.width(),
-              camera.height(), static_cast<double>(n_points) / frames.size());
+  std::printf("frames: %zu of %dx%d, valid points per frame (mean): %.0f; per-frame time = fastest of %d runs\n",
+              frames.size(), camera.width(), camera.height(), static_cast<double>(n_points) / frames.size(), repeats);
   std::printf("voxplore: ms_per_frame_max %.3f, explored %.2f m3, occupied %zu, frontiers %zu, per frame: hit voxels "
               "%.0f, band updates %.0f, projection updates %.0f\n",
               *std::max_element(ms.begin(), ms.end()), map.exploredVolume_m3(), map.numOccupied(), map.numFrontiers(),

@@ -333,68 +333,80 @@ void DepthIntegrator::Impl::pixelPass(const DepthImage& depth, const Mat3& R_WC,
 
 void DepthIntegrator::Impl::bandPass(const Vec3& o_v, OccupancyMap& map, IntegrationStats& st) {
   const Index3& dims = map.dims();
-  const double trunc_v = map.config().truncation_voxels;  // D_trunc in voxel units
-  const float inv_trunc = static_cast<float>(1.0 / trunc_v);
-  const std::size_t nx = dims.x(), nxy = nx * dims.y();
+  const float trunc_v = static_cast<float>(map.config().truncation_voxels);  // D_trunc, voxel units
+  const float inv_trunc = 1.0f / trunc_v;
+  const std::ptrdiff_t stride[3] = {1, dims.x(), static_cast<std::ptrdiff_t>(dims.x()) * dims.y()};
+  const float o[3] = {static_cast<float>(o_v.x()), static_cast<float>(o_v.y()), static_cast<float>(o_v.z())};
+  const float extent[3] = {static_cast<float>(dims.x()), static_cast<float>(dims.y()), static_cast<float>(dims.z())};
+  constexpr float kInf = std::numeric_limits<float>::infinity();
   std::size_t updates = 0;
-  band_ops.clear();
+  // A segment of length L (voxel units) crosses at most L·√3 + 3 voxels.
+  const std::size_t per_ray = static_cast<std::size_t>(std::ceil(trunc_v * (1.0f + kShell) * 1.7320508f)) + 4;
+  band_ops.resize(hit_points.size() * per_ray);
+  BandOp* ops = band_ops.data();
+  std::size_t n_ops = 0;
   for (const HitPoint& h : hit_points) {
-    const Vec3 m(h.x, h.y, h.z);
-    Vec3 dir = m - o_v;
-    const double dist = dir.norm();
-    if (!(dist > 1e-9)) continue;
-    dir /= dist;
-    // Band [dist - D_trunc, dist + D_trunc] along the ray, clipped to the grid (slab test).
-    double t0 = std::max(0.0, dist - trunc_v), t1 = dist + trunc_v * kShell;
+    const float v[3] = {h.x - o[0], h.y - o[1], h.z - o[2]};
+    const float dist2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    if (!(dist2 > 1e-12f)) continue;
+    const float dist = std::sqrt(dist2);
+    const float inv_dist = 1.0f / dist;
+    // Band [dist - D_trunc, dist + D_trunc/3] along the ray, clipped to the grid (slab test).
+    float t0 = std::max(0.0f, dist - trunc_v), t1 = dist + trunc_v * kShell;
+    float dir[3], inv_dir[3];
     bool inside = true;
-    for (int a = 0; a < 3 && inside; ++a) {
-      if (std::abs(dir[a]) < 1e-12) {
-        inside = o_v[a] >= 0.0 && o_v[a] < dims[a];
+    for (int a = 0; a < 3; ++a) {
+      dir[a] = v[a] * inv_dist;
+      if (std::abs(dir[a]) < 1e-9f) {
+        inv_dir[a] = kInf;
+        inside &= o[a] >= 0.0f && o[a] < extent[a];
       } else {
-        double ta = (0.0 - o_v[a]) / dir[a], tb = (dims[a] - o_v[a]) / dir[a];
-        if (ta > tb) std::swap(ta, tb);
-        t0 = std::max(t0, ta);
-        t1 = std::min(t1, tb);
+        inv_dir[a] = 1.0f / dir[a];
+        const float ta = (0.0f - o[a]) * inv_dir[a], tb = (extent[a] - o[a]) * inv_dir[a];
+        t0 = std::max(t0, std::min(ta, tb));
+        t1 = std::min(t1, std::max(ta, tb));
       }
     }
     if (!inside || !(t0 < t1)) continue;
-    // Amanatides & Woo traversal from the band entry.
-    const Vec3 p0 = o_v + dir * t0;
-    Index3 c;
-    int step[3];
-    double t_max[3], t_delta[3];
+    // Amanatides & Woo traversal from the band entry to its exit. The voxels at both ends are
+    // known, hence how many boundaries each axis crosses: the loop runs exactly that many
+    // steps and picks the axis without branches.
+    std::ptrdiff_t idx = 0;
+    int remaining[3];
+    float t_next[3], t_delta[3];
+    std::ptrdiff_t step[3];
     for (int a = 0; a < 3; ++a) {
-      c[a] = std::clamp(static_cast<int>(std::floor(p0[a])), 0, dims[a] - 1);
-      if (dir[a] > 0) {
-        step[a] = 1; t_delta[a] = 1.0 / dir[a]; t_max[a] = (c[a] + 1 - o_v[a]) / dir[a];
-      } else if (dir[a] < 0) {
-        step[a] = -1; t_delta[a] = -1.0 / dir[a]; t_max[a] = (c[a] - o_v[a]) / dir[a];
-      } else {
-        step[a] = 0; t_delta[a] = std::numeric_limits<double>::infinity(); t_max[a] = t_delta[a];
-      }
+      const int c0 = std::clamp(floorToInt(o[a] + dir[a] * t0), 0, dims[a] - 1);
+      const int c1 = std::clamp(floorToInt(o[a] + dir[a] * t1), 0, dims[a] - 1);
+      idx += c0 * stride[a];
+      remaining[a] = std::abs(c1 - c0);
+      step[a] = dir[a] > 0.0f ? stride[a] : -stride[a];
+      t_delta[a] = std::abs(inv_dir[a]);
+      t_next[a] = remaining[a] == 0 ? kInf : (static_cast<float>(c0 + (dir[a] > 0.0f ? 1 : 0)) - o[a]) * inv_dir[a];
     }
-    double t_in = t0;
-    while (true) {
-      const std::size_t idx = c.z() * nxy + c.y() * nx + c.x();
-      const int a = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
+    const int n_steps = remaining[0] + remaining[1] + remaining[2];
+    float t_in = t0;
+    for (int s = 0;; ++s) {
+      const bool x_first = (t_next[0] <= t_next[1]) & (t_next[0] <= t_next[2]);
+      const bool y_first = !x_first & (t_next[1] <= t_next[2]);
+      const int a = x_first ? 0 : (y_first ? 1 : 2);
+      const float t_min = t_next[a];
       // Signed distance along the ray from where it crosses this voxel (the middle of its
       // chord) to the hit, normalised by D_trunc. The chord point, unlike the voxel centre,
       // lies on the ray, so grazing rays do not pull voxels behind a wall in front of it.
-      const double t_out = std::min(t_max[a], t1);
-      const float d = std::min(static_cast<float>(dist - 0.5 * (t_in + t_out)) * inv_trunc, 1.0f);
-      band_ops.push_back({static_cast<std::uint32_t>(idx), d});
-      if (t_max[a] > t1) break;
-      c[a] += step[a];
-      if (c[a] < 0 || c[a] >= dims[a]) break;
-      t_in = t_max[a];
-      t_max[a] += t_delta[a];
+      const float t_out = std::min(t_min, t1);
+      ops[n_ops++] = BandOp{static_cast<std::uint32_t>(idx), std::min((dist - 0.5f * (t_in + t_out)) * inv_trunc, 1.0f)};
+      if (s == n_steps) break;
+      idx += step[a];
+      t_in = t_min;
+      --remaining[a];
+      t_next[a] = remaining[a] == 0 ? kInf : t_next[a] + t_delta[a];
     }
   }
   // The updates, apart from the traversal so that the scattered voxels can be fetched ahead
   // (the band pass is bound by memory latency, not arithmetic).
   constexpr std::size_t kAhead = 16;
   const Voxel* voxels = map.voxels().data();
-  const std::size_t n_ops = band_ops.size();
   for (std::size_t n = 0; n < n_ops; ++n) {
     if (n + kAhead < n_ops) __builtin_prefetch(voxels + band_ops[n + kAhead].idx, 1);
     const BandOp op = band_ops[n];

@@ -19,6 +19,8 @@ OccupancyMap::OccupancyMap(const MapConfig& config) : config_(config) {
     block_dims_[a] = (dims_[a] + kBlockEdge - 1) / kBlockEdge;
   }
   weight_cap_ = static_cast<std::uint32_t>(config_.weight_cap);
+  inv_weight_.assign(weight_cap_ + 2, 0.0f);
+  for (std::uint32_t n = 1; n < inv_weight_.size(); ++n) inv_weight_[n] = 1.0f / static_cast<float>(n);
   voxels_.assign(static_cast<std::size_t>(dims_.x()) * dims_.y() * dims_.z(), Voxel{});
   const std::size_t nb = static_cast<std::size_t>(block_dims_.x()) * block_dims_.y() * block_dims_.z();
   block_frontiers_.assign(nb, 0);

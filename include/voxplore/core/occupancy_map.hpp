@@ -129,7 +129,9 @@ class OccupancyMap {
     Voxel& vx = voxels_[linear];
     const std::uint32_t W = vx.weight;
     const std::uint32_t Wn = W + w;
-    vx.tsdf = W == 0 ? d : (vx.tsdf * static_cast<float>(W) + d * static_cast<float>(w)) / static_cast<float>(Wn);
+    // 1/Wn from a table for the common Wn <= cap + 1 (a multiply instead of a divide).
+    const float inv_wn = Wn < inv_weight_.size() ? inv_weight_[Wn] : 1.0f / static_cast<float>(Wn);
+    vx.tsdf = W == 0 ? d : (vx.tsdf * static_cast<float>(W) + d * static_cast<float>(w)) * inv_wn;
     vx.weight = static_cast<std::uint16_t>(Wn < weight_cap_ ? Wn : weight_cap_);
     const VoxelState s = stateFromTsdf(vx.tsdf);
     if (s != vx.state) changeState(linear, s);
@@ -179,6 +181,7 @@ class OccupancyMap {
   Index3 block_dims_;
   std::uint32_t weight_cap_;
   std::vector<Voxel> voxels_;
+  std::vector<float> inv_weight_;  // 1/n for n = 0 .. weight_cap + 1 (entry 0 unused)
   std::vector<std::uint32_t> block_frontiers_;
   std::vector<std::uint32_t> block_known_;
   std::vector<std::uint64_t> block_stamp_;
