@@ -164,6 +164,27 @@ VOXPLORE_ROW_LOOP void markFirstHits(const std::uint32_t* L, const std::uint32_t
   }
 }
 
+// Projection pass, phase 1: the pixel that each voxel centre of a grid row projects to
+// (inverse of eq. 3.2), or -1 outside the image or the depth range (kMinZ, far]. The centre
+// of voxel i0 + m has camera coordinates a + (i0 + m)·s.
+VOXPLORE_ROW_LOOP void projectRow(int i0, int n, float ax, float ay, float az, float sx, float sy, float sz,
+                                  float min_z, float far_m, float f, float cx, float cy, int W, int H,
+                                  std::int32_t* pix) {
+  for (int m = 0; m < n; ++m) {
+    const float fi = static_cast<float>(i0 + m);
+    const float z = az + fi * sz;
+    const float x = ax + fi * sx, y = ay + fi * sy;
+    const float inv_z = 1.0f / std::max(z, min_z);
+    const int u = floorToInt(f * x * inv_z + cx + 0.5f);
+    const int v = floorToInt(f * y * inv_z + cy + 0.5f);
+    // All tests as integer masks so that the loop has no control flow.
+    const int ok = static_cast<int>(z > min_z) & static_cast<int>(z <= far_m) &
+                   static_cast<int>(static_cast<unsigned>(u) < static_cast<unsigned>(W)) &
+                   static_cast<int>(static_cast<unsigned>(v) < static_cast<unsigned>(H));
+    pix[m] = ((v * W + u) & -ok) | (ok - 1);
+  }
+}
+
 }  // namespace
 
 struct DepthIntegrator::Impl {
@@ -490,18 +511,7 @@ void DepthIntegrator::Impl::projectionPass(const DepthImage& depth, const Mat3& 
       // inverse), -1 when it is outside the image or the depth range.
       std::int32_t* pix = row_pixel.data();
       const int n = i1 - i0 + 1;
-      for (int m = 0; m < n; ++m) {
-        const float fi = static_cast<float>(i0 + m);
-        const float z = az + fi * sz;
-        const float x = ax + fi * sx, y = ay + fi * sy;
-        const bool in_range = (z > static_cast<float>(kMinZ)) & (z <= far_m);
-        const float inv_z = 1.0f / (in_range ? z : 1.0f);
-        const int u = floorToInt(ff * x * inv_z + fcx + 0.5f);
-        const int v = floorToInt(ff * y * inv_z + fcy + 0.5f);
-        const bool in_image = (static_cast<unsigned>(u) < static_cast<unsigned>(W)) &
-                              (static_cast<unsigned>(v) < static_cast<unsigned>(H));
-        pix[m] = (in_range & in_image) ? v * W + u : -1;
-      }
+      projectRow(i0, n, ax, ay, az, sx, sy, sz, static_cast<float>(kMinZ), far_m, ff, fcx, fcy, W, H, pix);
       // Phase 2: classify against the measured depth and fuse; the image reads are
       // scattered, so they are fetched ahead.
       constexpr int kAhead = 8;
@@ -518,6 +528,8 @@ void DepthIntegrator::Impl::projectionPass(const DepthImage& depth, const Mat3& 
           const float sdf_z = d - z;
           if (sdf_z > trunc_m) {
             map.fuse(idx, 1.0f, 1);
+          } else if (sdf_z < -trunc_m * kShell) {
+            continue;  // occluded: the along-ray distance is at least the z-distance
           } else {
             // Along-ray signed distance = z-distance · |p_C| / z.
             const float x = ax + fi * sx, y = ay + fi * sy;
