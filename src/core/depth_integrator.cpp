@@ -194,7 +194,8 @@ struct DepthIntegrator::Impl {
   std::vector<HitPoint> hit_points;
   std::vector<std::uint32_t> hit_voxels;
   KeySet outside_hits;
-  std::vector<BandOp> band_ops;
+  std::unique_ptr<BandOp[]> band_ops;  // step (a) updates, traversal apart from fusion
+  std::size_t band_ops_capacity = 0;
   // Per-row scratch: pixel coordinates, valid depth (-1 if none), hit voxel index.
   std::vector<float> pixel_u, row_depth;
   std::vector<std::uint32_t> row_cand;
@@ -363,8 +364,12 @@ void DepthIntegrator::Impl::bandPass(const Vec3& o_v, OccupancyMap& map, Integra
   std::size_t updates = 0;
   // A segment of length L (voxel units) crosses at most L·√3 + 3 voxels.
   const std::size_t per_ray = static_cast<std::size_t>(std::ceil(trunc_v * (1.0f + kShell) * 1.7320508f)) + 4;
-  band_ops.resize(hit_points.size() * per_ray);
-  BandOp* ops = band_ops.data();
+  const std::size_t need = hit_points.size() * per_ray;
+  if (band_ops_capacity < need) {  // grown, never shrunk, and not initialised: every slot used is written
+    band_ops_capacity = std::max(need, 2 * band_ops_capacity);
+    band_ops.reset(new BandOp[band_ops_capacity]);
+  }
+  BandOp* ops = band_ops.get();
   std::size_t n_ops = 0;
   for (const HitPoint& h : hit_points) {
     const float v[3] = {h.x - o[0], h.y - o[1], h.z - o[2]};
