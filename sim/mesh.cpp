@@ -1,0 +1,78 @@
+#include "sim/mesh.hpp"
+
+#include <limits>
+#include <string>
+
+#include "voxplore/core/error.hpp"
+
+namespace voxplore::sim {
+
+void TriangleMesh::bounds(Vec3* min_W, Vec3* max_W) const {
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 hi = -lo;
+  for (const Vec3f& v : vertices) {
+    lo = lo.cwiseMin(v.cast<double>());
+    hi = hi.cwiseMax(v.cast<double>());
+  }
+  *min_W = lo;
+  *max_W = hi;
+}
+
+void TriangleMesh::append(const TriangleMesh& other) {
+  const auto base = static_cast<std::uint32_t>(vertices.size());
+  vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
+  for (const auto& t : other.triangles) triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+}
+
+void TriangleMesh::addQuad(const Vec3& p0, const Vec3& e1, const Vec3& e2) {
+  const auto b = static_cast<std::uint32_t>(vertices.size());
+  vertices.push_back(p0.cast<float>());
+  vertices.push_back((p0 + e1).cast<float>());
+  vertices.push_back((p0 + e1 + e2).cast<float>());
+  vertices.push_back((p0 + e2).cast<float>());
+  triangles.push_back({b, b + 1, b + 2});
+  triangles.push_back({b, b + 2, b + 3});
+}
+
+void TriangleMesh::addBox(const Vec3& lo, const Vec3& hi, bool inward) {
+  const Vec3 d = hi - lo;
+  const Vec3 ex(d.x(), 0, 0), ey(0, d.y(), 0), ez(0, 0, d.z());
+  // Outward-facing faces: normal = e1 × e2.
+  struct Face {
+    Vec3 p0, e1, e2;
+  };
+  const Face faces[6] = {
+      {lo, ey, ex},       // bottom, normal -z
+      {lo + ez, ex, ey},  // top, +z
+      {lo, ex, ez},       // front y = lo, normal -y
+      {lo + ey, ez, ex},  // back, +y
+      {lo, ez, ey},       // left x = lo, normal -x
+      {lo + ex, ey, ez},  // right, +x
+  };
+  for (const Face& f : faces) {
+    if (inward) addQuad(f.p0, f.e2, f.e1);
+    else addQuad(f.p0, f.e1, f.e2);
+  }
+}
+
+void TriangleMesh::transform(const Transform& T) {
+  for (Vec3f& v : vertices) v = (T * v.cast<double>()).cast<float>();
+}
+
+void TriangleMesh::validate() const {
+  const std::size_t n = vertices.size();
+  for (std::size_t i = 0; i < n; ++i)
+    if (!vertices[i].allFinite()) throw InvalidArgument("mesh vertex " + std::to_string(i) + " is not finite");
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    const auto& tri = triangles[t];
+    for (int k = 0; k < 3; ++k)
+      if (tri[k] >= n)
+        throw InvalidArgument("mesh triangle " + std::to_string(t) + " uses vertex " + std::to_string(tri[k]) +
+                              " but the mesh has " + std::to_string(n) + " vertices");
+    const Vec3f a = vertices[tri[0]], b = vertices[tri[1]], c = vertices[tri[2]];
+    if ((b - a).cross(c - a).norm() <= 0.0f)
+      throw InvalidArgument("mesh triangle " + std::to_string(t) + " is degenerate (zero area)");
+  }
+}
+
+}  // namespace voxplore::sim
