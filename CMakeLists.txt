@@ -20,6 +20,7 @@ include(VoxploreWarnings)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(src/core)
+add_subdirectory(src/lattice)
 add_subdirectory(sim)
 
 if(VOXPLORE_BUILD_APPS)

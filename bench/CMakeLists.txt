@@ -9,3 +9,7 @@ voxplore_set_warnings(bench_map_update)
 add_executable(bench_distance_field bench_distance_field.cpp)
 target_link_libraries(bench_distance_field PRIVATE voxplore::core)
 voxplore_set_warnings(bench_distance_field)
+
+add_executable(bench_lattice bench_lattice.cpp)
+target_link_libraries(bench_lattice PRIVATE voxplore::core voxplore::lattice voxplore::sim)
+voxplore_set_warnings(bench_lattice)

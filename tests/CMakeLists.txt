@@ -25,3 +25,12 @@ add_test(NAME consumer_find_package
     -DGENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer_find_package PROPERTIES LABELS integration TIMEOUT 600)
+
+# Lattice components.
+function(voxplore_add_lattice_test name)
+  voxplore_add_test(${name})
+  target_link_libraries(${name} PRIVATE voxplore::lattice)
+endfunction()
+voxplore_add_lattice_test(test_lattice)
+voxplore_add_lattice_test(test_frontier_scorer)
+voxplore_add_lattice_test(test_goal_extractor)
