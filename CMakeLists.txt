@@ -21,6 +21,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(src/core)
 add_subdirectory(src/lattice)
+add_subdirectory(src/planning)
+add_subdirectory(src/control)
 add_subdirectory(sim)
 
 if(VOXPLORE_BUILD_APPS)

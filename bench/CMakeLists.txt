@@ -13,3 +13,7 @@ voxplore_set_warnings(bench_distance_field)
 add_executable(bench_lattice bench_lattice.cpp)
 target_link_libraries(bench_lattice PRIVATE voxplore::core voxplore::lattice voxplore::sim)
 voxplore_set_warnings(bench_lattice)
+
+add_executable(bench_sim_dynamics bench_sim_dynamics.cpp)
+target_link_libraries(bench_sim_dynamics PRIVATE voxplore::core voxplore::control voxplore::sim)
+voxplore_set_warnings(bench_sim_dynamics)

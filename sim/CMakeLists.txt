@@ -1,7 +1,14 @@
-# voxplore::sim — simulator components. For now the analytic box world used by the map demo,
-# tests and benchmarks; the mesh scenes, Embree camera and ODE dynamics join it later.
-add_library(voxplore_sim box_world.cpp box_scenes.cpp mesh.cpp)
+# voxplore::sim — simulator components: scenes, analytic box worlds, quadrotor dynamics (ODE).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+
+add_library(voxplore_sim
+  box_world.cpp
+  box_scenes.cpp
+  mesh.cpp
+  quadrotor.cpp
+)
 add_library(voxplore::sim ALIAS voxplore_sim)
 target_include_directories(voxplore_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(voxplore_sim PUBLIC voxplore::core)
+target_link_libraries(voxplore_sim PUBLIC voxplore::core voxplore::control PRIVATE PkgConfig::ODE)
 voxplore_set_warnings(voxplore_sim)

@@ -34,3 +34,8 @@ endfunction()
 voxplore_add_lattice_test(test_lattice)
 voxplore_add_lattice_test(test_frontier_scorer)
 voxplore_add_lattice_test(test_goal_extractor)
+
+# Simulator and control components.
+voxplore_add_test(test_quadrotor)
+voxplore_add_test(test_controller)
+target_link_libraries(test_controller PRIVATE voxplore::control)

@@ -1,0 +1,357 @@
+#include "voxplore/planning/min_snap_trajectory.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <unsupported/Eigen/Polynomials>
+
+#include "voxplore/core/error.hpp"
+
+namespace voxplore {
+namespace {
+
+constexpr int kN = MinSnapTrajectory::kCoefficients;  // 10 coefficients: degree 9
+constexpr int kK = 5;                                 // derivatives fixed per knot: p, v, a, j, snap
+constexpr double kPi = 3.14159265358979323846;
+using Mat10 = Eigen::Matrix<double, kN, kN>;
+using Coeffs = std::array<double, kN>;
+
+// n! / (n - k)!: factor of τ^(n-k) in the k-th derivative of τ^n.
+double fallingFactorial(int n, int k) {
+  double f = 1.0;
+  for (int i = 0; i < k; ++i) f *= n - i;
+  return f;
+}
+
+struct Constants {
+  Mat10 A_inv;  // endpoint derivatives (τ-domain, [q(0)..q''''(0), q(1)..q''''(1)]) → coefficients
+  Mat10 M;      // snap cost in the endpoint-derivative basis: A^-T Q A^-1
+  Constants() {
+    Mat10 A = Mat10::Zero();
+    for (int k = 0; k < kK; ++k) {
+      A(k, k) = fallingFactorial(k, k);
+      for (int n = k; n < kN; ++n) A(kK + k, n) = fallingFactorial(n, k);
+    }
+    // ∫₀¹ (q'''')² dτ = cᵀ Q c (Richter et al. 2016, eq. 4 with r = 4).
+    Mat10 Q = Mat10::Zero();
+    for (int m = 4; m < kN; ++m)
+      for (int n = 4; n < kN; ++n) Q(m, n) = fallingFactorial(m, 4) * fallingFactorial(n, 4) / (m + n - 7);
+    A_inv = A.inverse();
+    M = A_inv.transpose() * Q * A_inv;
+  }
+};
+
+const Constants& constants() {
+  static const Constants c;
+  return c;
+}
+
+double wrapPi(double a) {
+  a = std::fmod(a + kPi, 2.0 * kPi);
+  if (a < 0) a += 2.0 * kPi;
+  return a - kPi;
+}
+
+// Polynomial helpers on coefficient vectors (ascending powers).
+std::vector<double> derive(const Coeffs& c, int k) {
+  std::vector<double> d;
+  for (int n = k; n < kN; ++n) d.push_back(c[n] * fallingFactorial(n, k));
+  return d;
+}
+std::vector<double> mul(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> r(a.size() + b.size() - 1, 0.0);
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t j = 0; j < b.size(); ++j) r[i + j] += a[i] * b[j];
+  return r;
+}
+void addTo(std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() < b.size()) a.resize(b.size(), 0.0);
+  for (std::size_t i = 0; i < b.size(); ++i) a[i] += b[i];
+}
+double evalPoly(const std::vector<double>& c, double x) {
+  double r = 0.0;
+  for (std::size_t i = c.size(); i-- > 0;) r = r * x + c[i];
+  return r;
+}
+
+// Real roots of p in (0, 1), from the eigenvalues of its companion matrix.
+std::vector<double> rootsInUnit(std::vector<double> p) {
+  double scale = 0.0;
+  for (double c : p) scale = std::max(scale, std::abs(c));
+  std::vector<double> out;
+  if (scale == 0.0) return out;
+  while (p.size() > 1 && std::abs(p.back()) <= 1e-12 * scale) p.pop_back();
+  if (p.size() < 2) return out;
+  if (p.size() == 2) {
+    const double r = -p[0] / p[1];
+    if (r > 0.0 && r < 1.0) out.push_back(r);
+    return out;
+  }
+  Eigen::VectorXd coeffs = Eigen::Map<const Eigen::VectorXd>(p.data(), static_cast<Eigen::Index>(p.size()));
+  Eigen::PolynomialSolver<double, Eigen::Dynamic> solver;
+  solver.compute(coeffs);
+  for (Eigen::Index i = 0; i < solver.roots().size(); ++i) {
+    const auto r = solver.roots()[i];
+    if (std::abs(r.imag()) <= 1e-7 && r.real() > 0.0 && r.real() < 1.0) out.push_back(r.real());
+  }
+  return out;
+}
+
+template <typename T>
+[[noreturn]] void bad(const char* field, const T& value, const char* allowed) {
+  std::ostringstream os;
+  os << "trajectory." << field << " = " << value << " is out of range; allowed: " << allowed;
+  throw InvalidArgument(os.str());
+}
+
+}  // namespace
+
+void TrajectoryLimits::validate() const {
+  if (!(v_max > 0.0 && v_max <= 100.0)) bad("v_max", v_max, "(0, 100] m/s");
+  if (!(a_max > 0.0 && a_max <= 100.0)) bad("a_max", a_max, "(0, 100] m/s^2");
+  if (!(yaw_rate_max > 0.0 && yaw_rate_max <= 100.0)) bad("yaw_rate_max", yaw_rate_max, "(0, 100] rad/s");
+}
+
+double trapezoidalTime(double distance_m, double v_max, double a_max) {
+  const double d_ramp = v_max * v_max / a_max;  // accelerate then brake to v_max and back
+  if (distance_m >= d_ramp) return distance_m / v_max + v_max / a_max;
+  return 2.0 * std::sqrt(distance_m / a_max);
+}
+
+MinSnapTrajectory MinSnapTrajectory::withTimes(const std::vector<Vec3>& waypoints, const std::vector<double>& yaws,
+                                               const std::vector<double>& times) {
+  if (waypoints.size() < 2) throw InvalidArgument("minimum-snap trajectory: needs at least 2 waypoints");
+  if (yaws.size() != waypoints.size())
+    throw InvalidArgument("minimum-snap trajectory: " + std::to_string(yaws.size()) + " yaws for " +
+                          std::to_string(waypoints.size()) + " waypoints");
+  if (times.size() + 1 != waypoints.size())
+    throw InvalidArgument("minimum-snap trajectory: " + std::to_string(times.size()) + " segment times for " +
+                          std::to_string(waypoints.size()) + " waypoints");
+  for (std::size_t i = 0; i < waypoints.size(); ++i)
+    if (!waypoints[i].allFinite() || !std::isfinite(yaws[i]))
+      throw InvalidArgument("minimum-snap trajectory: waypoint " + std::to_string(i) + " is not finite");
+  for (std::size_t s = 0; s < times.size(); ++s)
+    if (!(times[s] > 0.0 && std::isfinite(times[s])))
+      throw InvalidArgument("minimum-snap trajectory: segment time " + std::to_string(s) + " must be finite and > 0");
+  MinSnapTrajectory tr;
+  tr.knots_ = waypoints;
+  tr.knot_yaws_.resize(yaws.size());
+  tr.knot_yaws_[0] = yaws[0];
+  for (std::size_t i = 1; i < yaws.size(); ++i) tr.knot_yaws_[i] = tr.knot_yaws_[i - 1] + wrapPi(yaws[i] - tr.knot_yaws_[i - 1]);
+  tr.times_ = times;
+  tr.solve();
+  return tr;
+}
+
+void MinSnapTrajectory::solve() {
+  const Constants& C = constants();
+  const int W = static_cast<int>(knots_.size());
+  const int S = W - 1;
+  const int nv = kK * W;
+  // Cost Σ_s ∫ (p''''(t))² dt as a quadratic form in all knot derivatives (t-domain): each
+  // segment contributes T^-7 · S M S with S = diag(T^k) (Richter et al. 2016, §3.2).
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nv, nv);
+  for (int s = 0; s < S; ++s) {
+    const double T = times_[s];
+    Eigen::Matrix<double, kN, 1> sd;
+    for (int k = 0; k < kK; ++k) sd(k) = sd(kK + k) = std::pow(T, k);
+    const Mat10 Hs = std::pow(T, -7.0) * sd.asDiagonal() * C.M * sd.asDiagonal();
+    H.block(kK * s, kK * s, kN, kN) += Hs;
+  }
+  // Fixed: every position (and yaw), and all higher derivatives at both ends (rest to rest).
+  std::vector<int> fixed, free;
+  for (int i = 0; i < W; ++i)
+    for (int k = 0; k < kK; ++k) {
+      const bool is_fixed = k == 0 || i == 0 || i == W - 1;
+      (is_fixed ? fixed : free).push_back(kK * i + k);
+    }
+  Eigen::MatrixXd DF(fixed.size(), 4);
+  for (std::size_t f = 0; f < fixed.size(); ++f) {
+    const int i = fixed[f] / kK, k = fixed[f] % kK;
+    for (int a = 0; a < 3; ++a) DF(f, a) = k == 0 ? knots_[i][a] : 0.0;
+    DF(f, 3) = k == 0 ? knot_yaws_[i] : 0.0;
+  }
+  Eigen::MatrixXd D(nv, 4);
+  for (std::size_t f = 0; f < fixed.size(); ++f) D.row(fixed[f]) = DF.row(f);
+  if (!free.empty()) {
+    Eigen::MatrixXd HPP(free.size(), free.size()), HPF(free.size(), fixed.size());
+    for (std::size_t r = 0; r < free.size(); ++r) {
+      for (std::size_t c = 0; c < free.size(); ++c) HPP(r, c) = H(free[r], free[c]);
+      for (std::size_t c = 0; c < fixed.size(); ++c) HPF(r, c) = H(free[r], fixed[c]);
+    }
+    // Optimal free derivatives: d_P = -H_PP⁻¹ H_PF d_F (Richter et al. 2016, eq. 31).
+    const Eigen::MatrixXd DP = HPP.ldlt().solve(-HPF * DF);
+    for (std::size_t p = 0; p < free.size(); ++p) D.row(free[p]) = DP.row(p);
+  }
+  coef_.assign(S, {});
+  start_times_.assign(S, 0.0);
+  duration_ = 0.0;
+  for (int s = 0; s < S; ++s) {
+    const double T = times_[s];
+    start_times_[s] = duration_;
+    duration_ += T;
+    for (int a = 0; a < 4; ++a) {
+      Eigen::Matrix<double, kN, 1> d;
+      for (int k = 0; k < kK; ++k) {
+        const double tk = std::pow(T, k);  // t-domain derivative → τ-domain
+        d(k) = D(kK * s + k, a) * tk;
+        d(kK + k) = D(kK * (s + 1) + k, a) * tk;
+      }
+      const Eigen::Matrix<double, kN, 1> c = C.A_inv * d;
+      for (int n = 0; n < kN; ++n) coef_[s][a][n] = c(n);
+    }
+  }
+}
+
+MinSnapTrajectory MinSnapTrajectory::plan(const std::vector<Vec3>& waypoints, const std::vector<double>& yaws,
+                                          const TrajectoryLimits& limits, const MinSnapOptions& options) {
+  limits.validate();
+  if (waypoints.size() < 2) throw InvalidArgument("minimum-snap trajectory: needs at least 2 waypoints");
+  if (yaws.size() != waypoints.size())
+    throw InvalidArgument("minimum-snap trajectory: " + std::to_string(yaws.size()) + " yaws for " +
+                          std::to_string(waypoints.size()) + " waypoints");
+  if (!(options.max_segment_length_m >= 0.0) || options.time_iterations < 0)
+    throw InvalidArgument("minimum-snap options: max_segment_length_m must be >= 0 and time_iterations >= 0");
+  // Knots: the waypoints, long segments split evenly (so the middle can cruise at v_max).
+  std::vector<Vec3> knots{waypoints[0]};
+  std::vector<double> knot_yaws{yaws[0]};
+  for (std::size_t i = 1; i < waypoints.size(); ++i) {
+    if (!waypoints[i].allFinite() || !std::isfinite(yaws[i]))
+      throw InvalidArgument("minimum-snap trajectory: waypoint " + std::to_string(i) + " is not finite");
+    const double L = (waypoints[i] - waypoints[i - 1]).norm();
+    const double dyaw = wrapPi(yaws[i] - knot_yaws.back());
+    if (L < 1e-9 && std::abs(dyaw) < 1e-9)
+      throw InvalidArgument("minimum-snap trajectory: waypoints " + std::to_string(i - 1) + " and " +
+                            std::to_string(i) + " coincide (same position and yaw)");
+    const int pieces = options.max_segment_length_m > 0.0
+                           ? std::max(1, static_cast<int>(std::ceil(L / options.max_segment_length_m - 1e-9)))
+                           : 1;
+    const double yaw0 = knot_yaws.back();
+    for (int p = 1; p <= pieces; ++p) {
+      const double f = static_cast<double>(p) / pieces;
+      knots.push_back(waypoints[i - 1] + f * (waypoints[i] - waypoints[i - 1]));
+      knot_yaws.push_back(yaw0 + f * dyaw);
+    }
+  }
+  if (!waypoints[0].allFinite() || !std::isfinite(yaws[0]))
+    throw InvalidArgument("minimum-snap trajectory: waypoint 0 is not finite");
+  // Initial times: cruise at v_max (or turn at the yaw-rate limit), plus the time to reach and
+  // leave v_max on the first and last segments: a trapezoidal profile.
+  const std::size_t S = knots.size() - 1;
+  std::vector<double> T(S);
+  for (std::size_t s = 0; s < S; ++s) {
+    const double L = (knots[s + 1] - knots[s]).norm();
+    T[s] = std::max({L / limits.v_max, std::abs(knot_yaws[s + 1] - knot_yaws[s]) / limits.yaw_rate_max, 0.05});
+  }
+  T.front() += limits.v_max / limits.a_max;
+  if (S > 1) T.back() += limits.v_max / limits.a_max;
+  MinSnapTrajectory tr = withTimes(knots, knot_yaws, T);
+  // Per-segment adjustment: stretch segments that exceed a limit, shrink those well below
+  // (their neighbours then share the load), a few times.
+  auto ratio = [&](std::size_t s) {
+    return std::max({tr.segmentMax(s, 0) / limits.v_max, std::sqrt(tr.segmentMax(s, 1) / limits.a_max),
+                     tr.segmentMax(s, 2) / limits.yaw_rate_max});
+  };
+  for (int it = 0; it < options.time_iterations; ++it) {
+    bool changed = false;
+    for (std::size_t s = 0; s < S; ++s) {
+      const double r = ratio(s);
+      if (r > 1.0 || r < 0.9) {
+        T[s] *= std::clamp(r, 0.75, 1.5);
+        changed = true;
+      }
+    }
+    if (!changed) break;
+    tr = withTimes(knots, knot_yaws, T);
+  }
+  // Uniform scaling by the worst ratio makes every limit hold exactly: with rest-to-rest ends,
+  // the minimum-snap solution for times α·T is the same path with v/α, a/α², ψ̇/α.
+  double worst = 0.0;
+  for (std::size_t s = 0; s < S; ++s) worst = std::max(worst, ratio(s));
+  if (worst > 1.0) {
+    for (double& t : T) t *= worst * (1.0 + 1e-9);
+    tr = withTimes(knots, knot_yaws, T);
+  }
+  return tr;
+}
+
+Vec3 MinSnapTrajectory::derivative(double t, int k) const {
+  t = std::clamp(t, 0.0, duration_);
+  std::size_t s = static_cast<std::size_t>(std::upper_bound(start_times_.begin(), start_times_.end(), t) - start_times_.begin());
+  s = s == 0 ? 0 : s - 1;
+  const double T = times_[s];
+  const double tau = std::clamp((t - start_times_[s]) / T, 0.0, 1.0);
+  Vec3 out = Vec3::Zero();
+  for (int a = 0; a < 3; ++a) {
+    double r = 0.0;
+    for (int n = kN - 1; n >= k; --n) r = r * tau + coef_[s][a][n] * fallingFactorial(n, k);
+    out[a] = r / std::pow(T, k);
+  }
+  return out;
+}
+
+TrajectoryPoint MinSnapTrajectory::sample(double t) const {
+  TrajectoryPoint p;
+  p.t = std::clamp(t, 0.0, duration_);
+  p.p = derivative(p.t, 0);
+  p.v = derivative(p.t, 1);
+  p.a = derivative(p.t, 2);
+  p.jerk = derivative(p.t, 3);
+  std::size_t s = static_cast<std::size_t>(std::upper_bound(start_times_.begin(), start_times_.end(), p.t) - start_times_.begin());
+  s = s == 0 ? 0 : s - 1;
+  const double T = times_[s];
+  const double tau = std::clamp((p.t - start_times_[s]) / T, 0.0, 1.0);
+  const Coeffs& c = coef_[s][3];
+  double y = 0.0, dy = 0.0;
+  for (int n = kN - 1; n >= 0; --n) y = y * tau + c[n];
+  for (int n = kN - 1; n >= 1; --n) dy = dy * tau + c[n] * n;
+  p.yaw = wrapPi(y);
+  p.yaw_rate = dy / T;
+  return p;
+}
+
+double MinSnapTrajectory::segmentMax(std::size_t s, int what) const {
+  // what: 0 speed, 1 acceleration, 2 yaw rate. Extrema of |q^(k)| on τ ∈ [0, 1] are at the
+  // ends or at roots of d/dτ |q^(k)|² = 2 Σ q^(k) q^(k+1); a few samples guard against a root
+  // the eigenvalue solver reports as slightly complex.
+  const double T = times_[s];
+  const int k = what == 1 ? 2 : 1;
+  std::vector<std::vector<double>> d(what == 2 ? 1 : 3);
+  std::vector<double> g;
+  for (std::size_t a = 0; a < d.size(); ++a) {
+    const Coeffs& c = coef_[s][what == 2 ? 3 : static_cast<int>(a)];
+    d[a] = derive(c, k);
+    addTo(g, mul(d[a], derive(c, k + 1)));
+  }
+  std::vector<double> cand = rootsInUnit(g);
+  for (int i = 0; i <= 16; ++i) cand.push_back(i / 16.0);
+  double best = 0.0;
+  for (double tau : cand) {
+    double n2 = 0.0;
+    for (const auto& da : d) {
+      const double v = evalPoly(da, tau);
+      n2 += v * v;
+    }
+    best = std::max(best, n2);
+  }
+  return std::sqrt(best) / std::pow(T, k);
+}
+
+double MinSnapTrajectory::maxSpeed() const {
+  double m = 0.0;
+  for (std::size_t s = 0; s < times_.size(); ++s) m = std::max(m, segmentMax(s, 0));
+  return m;
+}
+double MinSnapTrajectory::maxAcceleration() const {
+  double m = 0.0;
+  for (std::size_t s = 0; s < times_.size(); ++s) m = std::max(m, segmentMax(s, 1));
+  return m;
+}
+double MinSnapTrajectory::maxYawRate() const {
+  double m = 0.0;
+  for (std::size_t s = 0; s < times_.size(); ++s) m = std::max(m, segmentMax(s, 2));
+  return m;
+}
+
+}  // namespace voxplore
