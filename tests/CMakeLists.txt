@@ -39,3 +39,7 @@ voxplore_add_lattice_test(test_goal_extractor)
 voxplore_add_test(test_quadrotor)
 voxplore_add_test(test_controller)
 target_link_libraries(test_controller PRIVATE voxplore::control)
+
+# Planning components.
+voxplore_add_test(test_min_snap)
+target_link_libraries(test_min_snap PRIVATE voxplore::planning)

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
-#include <unsupported/Eigen/Polynomials>
 
 #include "voxplore/core/error.hpp"
 
@@ -69,33 +68,50 @@ void addTo(std::vector<double>& a, const std::vector<double>& b) {
   if (a.size() < b.size()) a.resize(b.size(), 0.0);
   for (std::size_t i = 0; i < b.size(); ++i) a[i] += b[i];
 }
-double evalPoly(const std::vector<double>& c, double x) {
-  double r = 0.0;
-  for (std::size_t i = c.size(); i-- > 0;) r = r * x + c[i];
-  return r;
-}
-
-// Real roots of p in (0, 1), from the eigenvalues of its companion matrix.
-std::vector<double> rootsInUnit(std::vector<double> p) {
-  double scale = 0.0;
-  for (double c : p) scale = std::max(scale, std::abs(c));
-  std::vector<double> out;
-  if (scale == 0.0) return out;
-  while (p.size() > 1 && std::abs(p.back()) <= 1e-12 * scale) p.pop_back();
-  if (p.size() < 2) return out;
-  if (p.size() == 2) {
-    const double r = -p[0] / p[1];
-    if (r > 0.0 && r < 1.0) out.push_back(r);
-    return out;
+// Maximum of the polynomial p (ascending powers) over [0, 1]. The Bernstein coefficients of p
+// on an interval bound it from above there (convex hull property) and its end values are
+// attained, so splitting the interval with the largest bound (de Casteljau) until the best
+// upper bound is within a relative 1e-9 of the best value found gives the maximum, from above.
+double maxOnUnitInterval(const std::vector<double>& p) {
+  const int n = static_cast<int>(p.size()) - 1;
+  if (n < 0) return 0.0;
+  // Monomial → Bernstein: b_i = Σ_{j ≤ i} C(i, j) / C(n, j) · a_j.
+  std::vector<double> binom_n(n + 1, 1.0);
+  for (int j = 1; j <= n; ++j) binom_n[j] = binom_n[j - 1] * (n - j + 1) / j;
+  std::vector<double> b(n + 1, 0.0);
+  for (int i = 0; i <= n; ++i) {
+    double c_ij = 1.0;  // C(i, j)
+    for (int j = 0; j <= i; ++j) {
+      b[i] += c_ij / binom_n[j] * p[j];
+      c_ij = c_ij * (i - j) / (j + 1);
+    }
   }
-  Eigen::VectorXd coeffs = Eigen::Map<const Eigen::VectorXd>(p.data(), static_cast<Eigen::Index>(p.size()));
-  Eigen::PolynomialSolver<double, Eigen::Dynamic> solver;
-  solver.compute(coeffs);
-  for (Eigen::Index i = 0; i < solver.roots().size(); ++i) {
-    const auto r = solver.roots()[i];
-    if (std::abs(r.imag()) <= 1e-7 && r.real() > 0.0 && r.real() < 1.0) out.push_back(r.real());
+  struct Piece {
+    std::vector<double> b;
+    double upper;
+  };
+  auto upper = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
+  double best = std::max(b.front(), b.back());  // attained: the end values
+  std::vector<Piece> open{{b, upper(b)}};
+  for (int iter = 0; iter < 4096 && !open.empty(); ++iter) {
+    auto it = std::max_element(open.begin(), open.end(), [](const Piece& x, const Piece& y) { return x.upper < y.upper; });
+    if (it->upper <= best + 1e-9 * std::max(1.0, std::abs(best))) return std::max(best, it->upper);
+    Piece piece = std::move(*it);
+    open.erase(it);
+    // de Casteljau at 1/2: left and right Bernstein coefficients.
+    std::vector<double> work = piece.b, left(n + 1), right(n + 1);
+    for (int r = 0; r <= n; ++r) {
+      left[r] = work[0];
+      right[n - r] = work[n - r];
+      for (int i = 0; i < n - r; ++i) work[i] = 0.5 * (work[i] + work[i + 1]);
+    }
+    best = std::max({best, left.back(), right.front()});
+    open.push_back({left, upper(left)});
+    open.push_back({right, upper(right)});
   }
-  return out;
+  double u = best;
+  for (const Piece& q : open) u = std::max(u, q.upper);
+  return u;
 }
 
 template <typename T>
@@ -230,7 +246,7 @@ MinSnapTrajectory MinSnapTrajectory::plan(const std::vector<Vec3>& waypoints, co
     const double yaw0 = knot_yaws.back();
     for (int p = 1; p <= pieces; ++p) {
       const double f = static_cast<double>(p) / pieces;
-      knots.push_back(waypoints[i - 1] + f * (waypoints[i] - waypoints[i - 1]));
+      knots.push_back(p == pieces ? waypoints[i] : Vec3(waypoints[i - 1] + f * (waypoints[i] - waypoints[i - 1])));
       knot_yaws.push_back(yaw0 + f * dyaw);
     }
   }
@@ -257,8 +273,8 @@ MinSnapTrajectory MinSnapTrajectory::plan(const std::vector<Vec3>& waypoints, co
     bool changed = false;
     for (std::size_t s = 0; s < S; ++s) {
       const double r = ratio(s);
-      if (r > 1.0 || r < 0.9) {
-        T[s] *= std::clamp(r, 0.75, 1.5);
+      if (r > 1.0 || r < 0.95) {
+        T[s] *= std::clamp(r, 0.8, 1.25);
         changed = true;
       }
     }
@@ -312,30 +328,22 @@ TrajectoryPoint MinSnapTrajectory::sample(double t) const {
 }
 
 double MinSnapTrajectory::segmentMax(std::size_t s, int what) const {
-  // what: 0 speed, 1 acceleration, 2 yaw rate. Extrema of |q^(k)| on τ ∈ [0, 1] are at the
-  // ends or at roots of d/dτ |q^(k)|² = 2 Σ q^(k) q^(k+1); a few samples guard against a root
-  // the eigenvalue solver reports as slightly complex.
+  // what: 0 speed, 1 acceleration, 2 yaw rate: the maximum over τ ∈ [0, 1] of
+  // |q^(k)(τ)|² = Σ_axes q_a^(k)(τ)², a polynomial, bounded from above by branch and bound on
+  // its Bernstein form (never below the true maximum, within a relative 1e-9 of it).
   const double T = times_[s];
   const int k = what == 1 ? 2 : 1;
-  std::vector<std::vector<double>> d(what == 2 ? 1 : 3);
-  std::vector<double> g;
-  for (std::size_t a = 0; a < d.size(); ++a) {
-    const Coeffs& c = coef_[s][what == 2 ? 3 : static_cast<int>(a)];
-    d[a] = derive(c, k);
-    addTo(g, mul(d[a], derive(c, k + 1)));
-  }
-  std::vector<double> cand = rootsInUnit(g);
-  for (int i = 0; i <= 16; ++i) cand.push_back(i / 16.0);
-  double best = 0.0;
-  for (double tau : cand) {
-    double n2 = 0.0;
-    for (const auto& da : d) {
-      const double v = evalPoly(da, tau);
-      n2 += v * v;
+  std::vector<double> f;
+  if (what == 2) {
+    const auto d = derive(coef_[s][3], k);
+    f = mul(d, d);
+  } else {
+    for (int a = 0; a < 3; ++a) {
+      const auto d = derive(coef_[s][a], k);
+      addTo(f, mul(d, d));
     }
-    best = std::max(best, n2);
   }
-  return std::sqrt(best) / std::pow(T, k);
+  return std::sqrt(std::max(0.0, maxOnUnitInterval(f))) / std::pow(T, k);
 }
 
 double MinSnapTrajectory::maxSpeed() const {

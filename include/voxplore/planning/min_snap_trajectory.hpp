@@ -27,9 +27,9 @@ struct TrajectoryPoint {
 
 struct MinSnapOptions {
   /// Segments longer than this are split evenly so the middle can cruise (m); 0 = never.
-  double max_segment_length_m = 1.5;
+  double max_segment_length_m = 1.0;
   /// Iterations of the per-segment time adjustment before the final uniform scaling.
-  int time_iterations = 8;
+  int time_iterations = 16;
 };
 
 class MinSnapTrajectory {
@@ -65,8 +65,9 @@ class MinSnapTrajectory {
   /// (0..2) or yaw (3), c_0 … c_9 of Σ c_n τ^n.
   const std::array<double, kCoefficients>& coefficients(std::size_t s, int axis) const { return coef_[s][axis]; }
 
-  /// Largest |v|, |a| and |ψ̇| over the whole trajectory, from the real roots of the
-  /// derivative polynomials (d|v|²/dt, d|a|²/dt, ψ̈) and the segment ends.
+  /// Largest |v|, |a| and |ψ̇| over the whole trajectory, computed on the polynomials
+  /// (branch and bound on the Bernstein form of |v|², |a|², ψ̇²): never below the true
+  /// maximum, within a relative 1e-9 of it.
   double maxSpeed() const;
   double maxAcceleration() const;
   double maxYawRate() const;
