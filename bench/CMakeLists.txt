@@ -17,3 +17,7 @@ voxplore_set_warnings(bench_lattice)
 add_executable(bench_sim_dynamics bench_sim_dynamics.cpp)
 target_link_libraries(bench_sim_dynamics PRIVATE voxplore::core voxplore::control voxplore::sim)
 voxplore_set_warnings(bench_sim_dynamics)
+
+add_executable(bench_planner bench_planner.cpp)
+target_link_libraries(bench_planner PRIVATE voxplore::planning)
+voxplore_set_warnings(bench_planner)

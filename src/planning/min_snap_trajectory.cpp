@@ -68,49 +68,65 @@ void addTo(std::vector<double>& a, const std::vector<double>& b) {
   if (a.size() < b.size()) a.resize(b.size(), 0.0);
   for (std::size_t i = 0; i < b.size(); ++i) a[i] += b[i];
 }
-// Maximum of the polynomial p (ascending powers) over [0, 1]. The Bernstein coefficients of p
-// on an interval bound it from above there (convex hull property) and its end values are
-// attained, so splitting the interval with the largest bound (de Casteljau) until the best
-// upper bound is within a relative 1e-9 of the best value found gives the maximum, from above.
+// Maximum of the polynomial p (ascending powers, degree ≤ 18) over [0, 1]. The Bernstein
+// coefficients of p on an interval bound it from above there (convex hull property) and its
+// end values are attained, so splitting the interval with the largest bound (de Casteljau)
+// until the best upper bound is within a relative 1e-6 of the best value found gives the
+// maximum, from above. Fixed-size storage: this runs for every segment at every time step
+// of the limit check.
+constexpr int kMaxBernstein = 19;
+struct BernsteinPiece {
+  std::array<double, kMaxBernstein> b;
+  double upper;
+};
+
 double maxOnUnitInterval(const std::vector<double>& p) {
   const int n = static_cast<int>(p.size()) - 1;
   if (n < 0) return 0.0;
+  if (n >= kMaxBernstein) throw Error("minimum-snap: polynomial degree too high for the limit check");
   // Monomial → Bernstein: b_i = Σ_{j ≤ i} C(i, j) / C(n, j) · a_j.
-  std::vector<double> binom_n(n + 1, 1.0);
+  std::array<double, kMaxBernstein> binom_n{};
+  binom_n[0] = 1.0;
   for (int j = 1; j <= n; ++j) binom_n[j] = binom_n[j - 1] * (n - j + 1) / j;
-  std::vector<double> b(n + 1, 0.0);
+  BernsteinPiece first{};
   for (int i = 0; i <= n; ++i) {
     double c_ij = 1.0;  // C(i, j)
     for (int j = 0; j <= i; ++j) {
-      b[i] += c_ij / binom_n[j] * p[j];
+      first.b[i] += c_ij / binom_n[j] * p[j];
       c_ij = c_ij * (i - j) / (j + 1);
     }
   }
-  struct Piece {
-    std::vector<double> b;
-    double upper;
+  auto upperOf = [n](const std::array<double, kMaxBernstein>& v) {
+    double u = v[0];
+    for (int i = 1; i <= n; ++i) u = std::max(u, v[i]);
+    return u;
   };
-  auto upper = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
-  double best = std::max(b.front(), b.back());  // attained: the end values
-  std::vector<Piece> open{{b, upper(b)}};
-  for (int iter = 0; iter < 4096 && !open.empty(); ++iter) {
-    auto it = std::max_element(open.begin(), open.end(), [](const Piece& x, const Piece& y) { return x.upper < y.upper; });
-    if (it->upper <= best + 1e-9 * std::max(1.0, std::abs(best))) return std::max(best, it->upper);
-    Piece piece = std::move(*it);
-    open.erase(it);
+  first.upper = upperOf(first.b);
+  double best = std::max(first.b[0], first.b[n]);  // attained: the end values
+  constexpr int kOpen = 64;
+  std::array<BernsteinPiece, kOpen> open;
+  int n_open = 0;
+  open[n_open++] = first;
+  for (int iter = 0; iter < 4096 && n_open > 0; ++iter) {
+    int top = 0;
+    for (int i = 1; i < n_open; ++i)
+      if (open[i].upper > open[top].upper) top = i;
+    if (open[top].upper <= best + 1e-6 * std::max(1.0, std::abs(best))) return std::max(best, open[top].upper);
+    if (n_open + 1 > kOpen) break;  // give the (still valid) bound below
+    std::array<double, kMaxBernstein> work = open[top].b, left{}, right{};
+    open[top] = open[--n_open];
     // de Casteljau at 1/2: left and right Bernstein coefficients.
-    std::vector<double> work = piece.b, left(n + 1), right(n + 1);
     for (int r = 0; r <= n; ++r) {
       left[r] = work[0];
       right[n - r] = work[n - r];
       for (int i = 0; i < n - r; ++i) work[i] = 0.5 * (work[i] + work[i + 1]);
     }
-    best = std::max({best, left.back(), right.front()});
-    open.push_back({left, upper(left)});
-    open.push_back({right, upper(right)});
+    best = std::max({best, left[n], right[0]});
+    open[n_open++] = {left, upperOf(left)};
+    open[n_open++] = {right, upperOf(right)};
   }
   double u = best;
-  for (const Piece& q : open) u = std::max(u, q.upper);
+  for (int i = 0; i < n_open; ++i) u = std::max(u, open[i].upper);
   return u;
 }
 
@@ -330,7 +346,7 @@ TrajectoryPoint MinSnapTrajectory::sample(double t) const {
 double MinSnapTrajectory::segmentMax(std::size_t s, int what) const {
   // what: 0 speed, 1 acceleration, 2 yaw rate: the maximum over τ ∈ [0, 1] of
   // |q^(k)(τ)|² = Σ_axes q_a^(k)(τ)², a polynomial, bounded from above by branch and bound on
-  // its Bernstein form (never below the true maximum, within a relative 1e-9 of it).
+  // its Bernstein form (never below the true maximum, within a relative 1e-6 of it).
   const double T = times_[s];
   const int k = what == 1 ? 2 : 1;
   std::vector<double> f;

@@ -67,7 +67,7 @@ class MinSnapTrajectory {
 
   /// Largest |v|, |a| and |ψ̇| over the whole trajectory, computed on the polynomials
   /// (branch and bound on the Bernstein form of |v|², |a|², ψ̇²): never below the true
-  /// maximum, within a relative 1e-9 of it.
+  /// maximum, within a relative 1e-6 of it.
   double maxSpeed() const;
   double maxAcceleration() const;
   double maxYawRate() const;
