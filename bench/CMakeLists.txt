@@ -21,3 +21,8 @@ voxplore_set_warnings(bench_sim_dynamics)
 add_executable(bench_planner bench_planner.cpp)
 target_link_libraries(bench_planner PRIVATE voxplore::planning)
 voxplore_set_warnings(bench_planner)
+
+find_package(embree 3 REQUIRED)
+add_executable(bench_sim_camera bench_sim_camera.cpp)
+target_link_libraries(bench_sim_camera PRIVATE voxplore::core voxplore::sim embree)
+voxplore_set_warnings(bench_sim_camera)

@@ -1,14 +1,18 @@
-# voxplore::sim — simulator components: scenes, analytic box worlds, quadrotor dynamics (ODE).
+# voxplore::sim — simulator components: analytic box worlds, meshes, quadrotor dynamics (ODE),
+# Embree depth camera and sensor noise.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+find_package(embree 3 REQUIRED)
 
 add_library(voxplore_sim
   box_world.cpp
   box_scenes.cpp
   mesh.cpp
   quadrotor.cpp
+  depth_camera.cpp
+  sensor_noise.cpp
 )
 add_library(voxplore::sim ALIAS voxplore_sim)
 target_include_directories(voxplore_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(voxplore_sim PUBLIC voxplore::core voxplore::control PRIVATE PkgConfig::ODE)
+target_link_libraries(voxplore_sim PUBLIC voxplore::core voxplore::control PRIVATE PkgConfig::ODE embree)
 voxplore_set_warnings(voxplore_sim)

@@ -43,3 +43,5 @@ target_link_libraries(test_controller PRIVATE voxplore::control)
 # Planning components.
 voxplore_add_test(test_min_snap)
 target_link_libraries(test_min_snap PRIVATE voxplore::planning)
+voxplore_add_test(test_depth_camera)
+voxplore_add_test(test_sensor_noise)
