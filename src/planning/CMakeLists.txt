@@ -1,5 +1,6 @@
 add_library(voxplore_planning
   min_snap_trajectory.cpp
+  view_gain.cpp
 )
 add_library(voxplore::planning ALIAS voxplore_planning)
 set_target_properties(voxplore_planning PROPERTIES EXPORT_NAME planning OUTPUT_NAME voxplore_planning)

@@ -1,0 +1,121 @@
+#include "voxplore/planning/view_gain.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "voxplore/core/error.hpp"
+
+namespace voxplore {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+template <typename T>
+[[noreturn]] void bad(const char* field, const T& value, const char* allowed) {
+  std::ostringstream os;
+  os << "view_gain." << field << " = " << value << " is out of range; allowed: " << allowed;
+  throw InvalidArgument(os.str());
+}
+
+// Distance along the unit ray (voxel units, from o_v) to the first unknown voxel and to the
+// end of that unknown run; returns false when the ray sees no unknown voxel, or meets an
+// occupied one first. Amanatides & Woo traversal, stopping at the grid or at `len`.
+bool unknownSegment(const OccupancyMap& map, const Vec3& o_v, const Vec3& dir, double len, double* da, double* db) {
+  Index3 c;
+  int step[3];
+  double t_max[3], t_delta[3];
+  for (int a = 0; a < 3; ++a) {
+    c[a] = static_cast<int>(std::floor(o_v[a]));
+    if (dir[a] > 0) {
+      step[a] = 1; t_delta[a] = 1.0 / dir[a]; t_max[a] = (c[a] + 1 - o_v[a]) / dir[a];
+    } else if (dir[a] < 0) {
+      step[a] = -1; t_delta[a] = -1.0 / dir[a]; t_max[a] = (c[a] - o_v[a]) / dir[a];
+    } else {
+      step[a] = 0; t_delta[a] = std::numeric_limits<double>::infinity(); t_max[a] = t_delta[a];
+    }
+  }
+  double t = 0.0;
+  bool in_unknown = false;
+  while (t < len) {
+    if (!map.contains(c)) break;  // outside the box: nothing more to explore along this ray
+    const VoxelState s = map.state(c);
+    if (!in_unknown) {
+      if (s == VoxelState::kOccupied) return false;
+      if (s == VoxelState::kUnknown) {
+        in_unknown = true;
+        *da = t;
+      }
+    } else if (s != VoxelState::kUnknown) {
+      *db = t;
+      return true;
+    }
+    const int a = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
+    t = t_max[a];
+    t_max[a] += t_delta[a];
+    c[a] += step[a];
+  }
+  if (in_unknown) *db = std::min(t, len);
+  return in_unknown;
+}
+}  // namespace
+
+void ViewGainConfig::validate() const {
+  if (!(step_rad >= 1e-3 && step_rad <= 0.5)) bad("step_rad", step_rad, "[0.001, 0.5] rad");
+  if (!(fov_h_rad > 0.0 && fov_h_rad <= 2.0 * kPi)) bad("fov_h_rad", fov_h_rad, "(0, 2 pi]");
+  if (!(fov_v_rad > 0.0 && fov_v_rad < kPi)) bad("fov_v_rad", fov_v_rad, "(0, pi)");
+  if (!(d_max_m > 0.0 && d_max_m <= 1000.0)) bad("d_max_m", d_max_m, "(0, 1000] m");
+}
+
+ViewGain computeViewGain(const OccupancyMap& map, const Vec3& p_W, const ViewGainConfig& config) {
+  config.validate();
+  if (!p_W.allFinite()) throw InvalidArgument("view gain: the viewpoint is not finite");
+  const int n_az = std::max(1, static_cast<int>(std::lround(2.0 * kPi / config.step_rad)));
+  const double d_az = 2.0 * kPi / n_az;
+  const int n_el = std::max(1, static_cast<int>(std::lround(config.fov_v_rad / config.step_rad)));
+  const double d_el = config.fov_v_rad / n_el;
+  // Thesis eq. 2.3: a ray of angular size α × β covers (4/3) tan(α/2) tan(β/2) (d_b³ − d_a³).
+  const double k = (4.0 / 3.0) * std::tan(0.5 * d_az) * std::tan(0.5 * d_el);
+  const double r = map.resolution();
+  const Vec3 o_v = (p_W - map.origin_W()) / r;
+  const double len_v = config.d_max_m / r;
+  ViewGain out;
+  out.column_m3.assign(n_az, 0.0);
+  for (int i = 0; i < n_az; ++i) {
+    const double az = (i + 0.5) * d_az;
+    double col = 0.0;
+    for (int j = 0; j < n_el; ++j) {
+      const double el = -0.5 * config.fov_v_rad + (j + 0.5) * d_el;
+      // On an azimuth × elevation grid a ray at elevation el spans α·cos(el) horizontally, so
+      // eq. 2.3's pyramid is scaled by cos(el): the panorama then sums to the true volume
+      // (the thesis' form, without it, overcounts rays far from the horizon).
+      const Vec3 dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      double da = 0.0, db = 0.0;
+      if (!unknownSegment(map, o_v, dir, len_v, &da, &db)) continue;
+      const double a_m = da * r, b_m = db * r;
+      col += k * std::cos(el) * (b_m * b_m * b_m - a_m * a_m * a_m);
+    }
+    out.column_m3[i] = col;
+  }
+  // Best yaw: the circular window of fov_h with the largest sum (eq. 2.4), by a running sum.
+  const int w = std::clamp(static_cast<int>(std::lround(config.fov_h_rad / d_az)), 1, n_az);
+  double sum = 0.0;
+  for (int i = 0; i < w; ++i) sum += out.column_m3[i];
+  double best = sum;
+  int best_start = 0;
+  for (int s = 1; s < n_az; ++s) {
+    sum += out.column_m3[(s + w - 1) % n_az] - out.column_m3[s - 1];
+    if (sum > best + 1e-12) {
+      best = sum;
+      best_start = s;
+    }
+  }
+  out.gain_m3 = std::max(0.0, best);
+  double yaw = (best_start + 0.5 * w) * d_az;
+  yaw = std::fmod(yaw + kPi, 2.0 * kPi);
+  if (yaw < 0) yaw += 2.0 * kPi;
+  out.best_yaw_rad = yaw - kPi;
+  return out;
+}
+
+}  // namespace voxplore
