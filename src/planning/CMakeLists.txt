@@ -1,4 +1,5 @@
 add_library(voxplore_planning
+  exploration_planner.cpp
   min_snap_trajectory.cpp
   view_gain.cpp
 )

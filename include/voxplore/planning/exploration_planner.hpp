@@ -1,0 +1,77 @@
+// The interface every exploration planner implements (SplatPlanner and the baselines), and
+// the registry that creates them by name from configuration. OMPL's Planner is the model: one
+// class per planner, interchangeable behind one interface; adding a planner is one new file
+// pair and one registration.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "voxplore/core/camera.hpp"
+#include "voxplore/core/distance_field.hpp"
+#include "voxplore/core/occupancy_map.hpp"
+#include "voxplore/planning/min_snap_trajectory.hpp"
+
+namespace voxplore {
+
+/// What a planner may read for one iteration. The map and distance field are read-only and
+/// must outlive the call; the planner owns no thread and no clock.
+struct PlanningContext {
+  const OccupancyMap* map = nullptr;
+  const DistanceField* distance_field = nullptr;
+  Vec3 p_W = Vec3::Zero();         ///< current position
+  double yaw_rad = 0.0;            ///< current heading
+  TrajectoryLimits limits;         ///< v_max, a_max, yaw-rate limit
+  double collision_radius_m = 0.3;
+  CameraConfig camera = CameraConfig::flybo();
+  std::uint64_t seed = 0;          ///< every random choice of the iteration derives from it
+  double time_budget_s = 0.5;      ///< compute budget of the whole iteration
+  /// Throws InvalidArgument naming what is missing or out of range.
+  void validate() const;
+};
+
+/// The outcome of one planner iteration.
+struct PlanResult {
+  enum class Status { kPlanned, kExplorationComplete, kFailed };
+  Status status = Status::kFailed;
+  std::vector<Vec3> path_W;               ///< chosen path, current position first
+  std::vector<double> yaw_rad;            ///< yaw per waypoint
+  std::vector<MinSnapTrajectory> trajectory;  ///< the trajectory to fly (one, or none)
+  double predicted_gain_m3 = 0.0;         ///< U of the chosen path's end view
+  double gain_per_s = 0.0;                ///< g = U / T (thesis eq. 2.5)
+  std::size_t goals_considered = 0;
+  std::string reason;                     ///< why this result (chosen goal, or why none)
+};
+
+class ExplorationPlanner {
+ public:
+  virtual ~ExplorationPlanner() = default;
+  virtual std::string name() const = 0;
+  /// One iteration. Planning failures are results, not exceptions; only a malformed context
+  /// throws (InvalidArgument).
+  virtual PlanResult plan(const PlanningContext& context) = 0;
+};
+
+/// Planner settings as key → value text, parsed and validated by each planner (errors name
+/// the key, the value and what is allowed). Unknown keys are errors.
+using PlannerParams = std::map<std::string, std::string>;
+
+class PlannerRegistry {
+ public:
+  using Factory = std::function<std::unique_ptr<ExplorationPlanner>(const PlannerParams&)>;
+  static PlannerRegistry& instance();
+  /// Throws InvalidArgument if `name` is taken or empty.
+  void add(const std::string& name, Factory factory);
+  /// Throws InvalidArgument naming `name` and listing the known planners if it is unknown.
+  std::unique_ptr<ExplorationPlanner> create(const std::string& name, const PlannerParams& params = {}) const;
+  std::vector<std::string> names() const;
+
+ private:
+  std::map<std::string, Factory> factories_;
+};
+
+}  // namespace voxplore

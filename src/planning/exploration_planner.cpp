@@ -1,0 +1,57 @@
+#include "voxplore/planning/exploration_planner.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "voxplore/core/error.hpp"
+
+namespace voxplore {
+
+void PlanningContext::validate() const {
+  if (map == nullptr) throw InvalidArgument("planning context: map is missing");
+  if (distance_field == nullptr || distance_field->empty())
+    throw InvalidArgument("planning context: distance field is missing or not computed");
+  if (distance_field->dims() != map->dims())
+    throw InvalidArgument("planning context: the distance field was computed on another grid");
+  if (!p_W.allFinite() || !std::isfinite(yaw_rad)) throw InvalidArgument("planning context: the pose is not finite");
+  limits.validate();
+  camera.validate();
+  if (!(collision_radius_m > 0.0 && collision_radius_m < 10.0))
+    throw InvalidArgument("planning context: collision_radius_m = " + std::to_string(collision_radius_m) +
+                          " is out of range; allowed: (0, 10) m");
+  if (!(time_budget_s > 0.0 && time_budget_s <= 600.0))
+    throw InvalidArgument("planning context: time_budget_s = " + std::to_string(time_budget_s) +
+                          " is out of range; allowed: (0, 600] s");
+}
+
+PlannerRegistry& PlannerRegistry::instance() {
+  static PlannerRegistry registry;
+  return registry;
+}
+
+void PlannerRegistry::add(const std::string& name, Factory factory) {
+  if (name.empty()) throw InvalidArgument("planner registry: a planner needs a name");
+  if (!factory) throw InvalidArgument("planner registry: planner '" + name + "' has no factory");
+  if (!factories_.emplace(name, std::move(factory)).second)
+    throw InvalidArgument("planner registry: a planner named '" + name + "' is already registered");
+}
+
+std::unique_ptr<ExplorationPlanner> PlannerRegistry::create(const std::string& name, const PlannerParams& params) const {
+  const auto it = factories_.find(name);
+  if (it == factories_.end()) {
+    std::ostringstream os;
+    os << "unknown planner '" << name << "'; known planners:";
+    if (factories_.empty()) os << " (none registered)";
+    for (const auto& [n, f] : factories_) os << ' ' << n;
+    throw InvalidArgument(os.str());
+  }
+  return it->second(params);
+}
+
+std::vector<std::string> PlannerRegistry::names() const {
+  std::vector<std::string> out;
+  for (const auto& [n, f] : factories_) out.push_back(n);
+  return out;
+}
+
+}  // namespace voxplore
