@@ -19,7 +19,7 @@ target_link_libraries(bench_sim_dynamics PRIVATE voxplore::core voxplore::contro
 voxplore_set_warnings(bench_sim_dynamics)
 
 add_executable(bench_planner bench_planner.cpp)
-target_link_libraries(bench_planner PRIVATE voxplore::planning)
+target_link_libraries(bench_planner PRIVATE voxplore::planning voxplore::sim)
 voxplore_set_warnings(bench_planner)
 
 find_package(embree 3 REQUIRED)

@@ -1,23 +1,76 @@
-// Planner speed. For now the trajectory part of the SplatPlanner iteration:
+// Planner speed.
 //
 //   bench_planner
 //
-// Prints trajectory_ms_median_10seg (a feasible minimum-snap trajectory through 10 waypoints
-// of an RRT*-like path: segments of 0.5–2.5 m with turns, yaws changing, limits
-// v 1.5 m/s, a 2.5 m/s², yaw rate π/2), then informative lines.
+// Prints iteration_ms_median (one full SplatPlanner iteration with 20 goals, one thread, on
+// map snapshots of a 20 × 20 × 2.5 m maze explored early / mid / late) and
+// trajectory_ms_median_10seg (a feasible minimum-snap trajectory through 10 waypoints of an
+// RRT*-like path: segments of 0.5–2.5 m with turns, yaws changing, limits v 1.5 m/s,
+// a 2.5 m/s², yaw rate π/2), then informative lines.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 #include <vector>
 
+#include "sim/box_scenes.hpp"
+#include "sim/depth_camera.hpp"
+#include "sim/mesh.hpp"
+#include "voxplore/core/depth_integrator.hpp"
 #include "voxplore/planning/min_snap_trajectory.hpp"
+#include "voxplore/planning/splat_planner.hpp"
 
 using namespace voxplore;
 using Clock = std::chrono::steady_clock;
 
+namespace {
+double iterationMedian(double fraction, std::size_t* evaluated, double* explored) {
+  const sim::BoxWorld maze = sim::mazeWorld(1);
+  const PinholeCamera cam(CameraConfig::flybo());
+  const sim::DepthCamera camera(maze.toMesh(), cam);
+  MapConfig cfg;
+  cfg.box_min_W = Vec3(-10.1, -10.1, 0.0);
+  cfg.box_max_W = Vec3(10.1, 10.1, 2.5);
+  cfg.resolution_m = 0.1;
+  OccupancyMap map(cfg);
+  DepthIntegrator integrator(cam);
+  const auto tour = sim::mazeTour(1, fraction);
+  for (const Transform& T : tour) integrator.integrate(camera.render(T), T, map);
+  DistanceField edf(1.0);
+  edf.computeFull(map);
+  PlanningContext ctx;
+  ctx.map = &map;
+  ctx.distance_field = &edf;
+  ctx.p_W = tour.back().translation();
+  SplatPlanner planner;  // thesis settings: 20 goals, 5 ms RRT* per goal
+  std::vector<double> ms;
+  for (int rep = 0; rep < 5; ++rep) {
+    ctx.seed = static_cast<std::uint64_t>(rep);
+    const auto t0 = Clock::now();
+    const PlanResult r = planner.plan(ctx);
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    *evaluated = r.evaluations.size();
+  }
+  *explored = map.exploredVolume_m3();
+  std::sort(ms.begin(), ms.end());
+  return ms[ms.size() / 2];
+}
+}  // namespace
+
 int main() {
+  std::vector<double> iteration;
+  std::vector<std::string> notes;
+  for (double f : {0.1, 0.4, 0.8}) {
+    std::size_t goals = 0;
+    double explored = 0.0;
+    iteration.push_back(iterationMedian(f, &goals, &explored));
+    char line[200];
+    std::snprintf(line, sizeof line, "snapshot %.0f %% of the tour: explored %.0f m3, %zu goals, iteration %.1f ms (median of 5)",
+                  100 * f, explored, goals, iteration.back());
+    notes.push_back(line);
+  }
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> len(0.5, 2.5), turn(-1.2, 1.2), climb(-0.2, 0.2), yaw(-1.5, 1.5);
   const TrajectoryLimits limits;
@@ -49,9 +102,12 @@ int main() {
     }
   }
   std::sort(ms.begin(), ms.end());
+  std::sort(iteration.begin(), iteration.end());
+  std::printf("iteration_ms_median: %.1f\n", iteration[iteration.size() / 2]);
   std::printf("trajectory_ms_median_10seg: %.3f\n", ms[ms.size() / 2]);
   std::printf("trajectories: 200 of 10 waypoint segments (%.1f polynomial segments on average after splitting), "
               "p90 %.3f ms, duration / straight-line trapezoidal bound %.2f\n",
               static_cast<double>(segments) / 200, ms[ms.size() * 9 / 10], total_time / total_bound);
+  for (const std::string& n : notes) std::printf("%s\n", n.c_str());
   return 0;
 }

@@ -83,6 +83,13 @@ double BoxWorld::distanceToSurface(const Vec3& p_W) const {
   return d;
 }
 
+TriangleMesh BoxWorld::toMesh() const {
+  TriangleMesh m;
+  m.addBox(room_.min_W, room_.max_W, true);
+  for (const Aabb& b : solids_) m.addBox(b.min_W, b.max_W, false);
+  return m;
+}
+
 bool BoxWorld::isFreeSpace(const Vec3& p_W) const {
   if (!room_.contains(p_W)) return false;
   for (const Aabb& b : solids_)

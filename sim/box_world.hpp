@@ -7,6 +7,7 @@
 
 #include "voxplore/core/camera.hpp"
 #include "voxplore/core/depth_image.hpp"
+#include "sim/mesh.hpp"
 
 namespace voxplore::sim {
 
@@ -34,6 +35,9 @@ class BoxWorld {
 
   /// Distance from p_W to the nearest surface (room faces and solid faces).
   double distanceToSurface(const Vec3& p_W) const;
+
+  /// The same world as a triangle mesh (room faces pointing inwards), for the mesh renderer.
+  TriangleMesh toMesh() const;
 
   /// True if p_W is inside the room and outside every solid.
   bool isFreeSpace(const Vec3& p_W) const;

@@ -1,6 +1,8 @@
 add_library(voxplore_planning
   exploration_planner.cpp
   min_snap_trajectory.cpp
+  rrt_star_paths.cpp
+  splat_planner.cpp
   view_gain.cpp
 )
 add_library(voxplore::planning ALIAS voxplore_planning)
@@ -8,5 +10,11 @@ set_target_properties(voxplore_planning PROPERTIES EXPORT_NAME planning OUTPUT_N
 target_include_directories(voxplore_planning PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(voxplore_planning PUBLIC voxplore::core voxplore::lattice)
+# OMPL stays private (no OMPL header is public). Its CMake package also lists Boost libraries
+# that libompl.so already depends on and that Debian ships only with their -dev packages, so
+# link the OMPL library itself.
+find_package(ompl REQUIRED)
+find_library(VOXPLORE_OMPL_LIBRARY NAMES ompl HINTS ${OMPL_LIBRARY_DIRS} REQUIRED)
+target_include_directories(voxplore_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(voxplore_planning PUBLIC voxplore::core voxplore::lattice PRIVATE ${VOXPLORE_OMPL_LIBRARY})
 voxplore_set_warnings(voxplore_planning)

@@ -34,6 +34,17 @@ struct PlanningContext {
   void validate() const;
 };
 
+/// How one goal fared in an iteration (why the chosen one was chosen).
+struct GoalEvaluation {
+  Vec3 goal_W = Vec3::Zero();
+  bool path_found = false;
+  bool exact = false;        ///< the path reaches the goal region (else: closest approach)
+  Vec3 view_W = Vec3::Zero();  ///< path end
+  double gain_m3 = 0.0;      ///< U at the path end (eq. 2.4)
+  double time_s = 0.0;       ///< T of the path (eq. 2.5)
+  double gain_per_s = 0.0;   ///< g = U / T
+};
+
 /// The outcome of one planner iteration.
 struct PlanResult {
   enum class Status { kPlanned, kExplorationComplete, kFailed };
@@ -44,6 +55,8 @@ struct PlanResult {
   double predicted_gain_m3 = 0.0;         ///< U of the chosen path's end view
   double gain_per_s = 0.0;                ///< g = U / T (thesis eq. 2.5)
   std::size_t goals_considered = 0;
+  std::vector<GoalEvaluation> evaluations;  ///< every goal of the deciding round
+  std::size_t chosen = 0;                 ///< index into evaluations when planned
   std::string reason;                     ///< why this result (chosen goal, or why none)
 };
 

@@ -1,0 +1,120 @@
+// SplatPlanner end to end on map snapshots of a maze explored by a few depth frames.
+#include <gtest/gtest.h>
+
+#include "sim/box_scenes.hpp"
+#include "sim/depth_camera.hpp"
+#include "voxplore/core/depth_integrator.hpp"
+#include "voxplore/core/error.hpp"
+#include "voxplore/planning/splat_planner.hpp"
+
+using namespace voxplore;
+
+namespace {
+
+struct Snapshot {
+  std::unique_ptr<OccupancyMap> map;
+  DistanceField edf{1.0};
+  Vec3 p_W;
+};
+
+// The maze after the frames of its first cells (a tenth of a depth-first walk).
+Snapshot mazeSnapshot() {
+  Snapshot s;
+  MapConfig cfg;
+  cfg.box_min_W = Vec3(-10.1, -10.1, 0.0);
+  cfg.box_max_W = Vec3(10.1, 10.1, 2.5);
+  cfg.resolution_m = 0.1;
+  s.map = std::make_unique<OccupancyMap>(cfg);
+  const PinholeCamera cam(CameraConfig::flybo());
+  const sim::DepthCamera camera(sim::mazeWorld(1).toMesh(), cam);
+  DepthIntegrator integrator(cam);
+  const auto tour = sim::mazeTour(1, 0.1);
+  for (const Transform& T : tour) integrator.integrate(camera.render(T), T, *s.map);
+  s.edf.computeFull(*s.map);
+  s.p_W = tour.back().translation();
+  return s;
+}
+
+PlanningContext contextFor(const Snapshot& s, std::uint64_t seed) {
+  PlanningContext ctx;
+  ctx.map = s.map.get();
+  ctx.distance_field = &s.edf;
+  ctx.p_W = s.p_W;
+  ctx.seed = seed;
+  return ctx;
+}
+
+SplatPlannerConfig deterministicConfig() {
+  SplatPlannerConfig c;
+  c.paths.max_iterations = 400;  // iteration-count budget: bit-for-bit replays
+  return c;
+}
+
+}  // namespace
+
+TEST(SplatPlanner, ChoosesTheGoalWithTheBestGainPerTime) {
+  const Snapshot s = mazeSnapshot();
+  SplatPlanner planner(deterministicConfig());
+  const PlanResult r = planner.plan(contextFor(s, 7));
+  ASSERT_EQ(r.status, PlanResult::Status::kPlanned) << r.reason;
+  ASSERT_FALSE(r.evaluations.empty());
+  EXPECT_GE(r.goals_considered, 2u);  // a choice to make
+  double best = 0.0;
+  for (const auto& e : r.evaluations) best = std::max(best, e.gain_per_s);
+  EXPECT_EQ(r.evaluations[r.chosen].gain_per_s, best);
+  EXPECT_EQ(r.gain_per_s, best);
+  EXPECT_GT(r.predicted_gain_m3, 0.0);
+  ASSERT_EQ(r.trajectory.size(), 1u);
+  const MinSnapTrajectory& tr = r.trajectory[0];
+  EXPECT_NEAR((tr.sample(0.0).p - s.p_W).norm(), 0.0, 1e-6);
+  EXPECT_NEAR((tr.sample(tr.duration()).p - r.path_W.back()).norm(), 0.0, 1e-6);
+  EXPECT_LE(tr.maxSpeed(), 1.5 * (1 + 1e-6));
+  EXPECT_LE(tr.maxAcceleration(), 2.5 * (1 + 1e-6));
+  EXPECT_EQ(r.yaw_rad.size(), r.path_W.size());
+  // The path keeps its clearance (checked on the field, every 2 cm).
+  for (std::size_t i = 1; i < r.path_W.size(); ++i) {
+    const Vec3 a = r.path_W[i - 1], b = r.path_W[i];
+    const int n = std::max(1, static_cast<int>((b - a).norm() / 0.02));
+    for (int k = 0; k <= n; ++k)
+      ASSERT_GE(s.edf.distanceAt(*s.map, a + (b - a) * (static_cast<double>(k) / n)), 0.3 - 1e-6);
+  }
+}
+
+TEST(SplatPlanner, DeterministicForASeed) {
+  const Snapshot s = mazeSnapshot();
+  SplatPlanner a(deterministicConfig()), b(deterministicConfig());
+  const PlanResult ra = a.plan(contextFor(s, 11)), rb = b.plan(contextFor(s, 11));
+  ASSERT_EQ(ra.status, PlanResult::Status::kPlanned);
+  ASSERT_EQ(ra.path_W.size(), rb.path_W.size());
+  for (std::size_t i = 0; i < ra.path_W.size(); ++i) EXPECT_EQ(ra.path_W[i], rb.path_W[i]);
+  EXPECT_EQ(ra.trajectory[0].duration(), rb.trajectory[0].duration());
+  EXPECT_EQ(ra.predicted_gain_m3, rb.predicted_gain_m3);
+}
+
+TEST(SplatPlanner, ReportsCompletionOnAFullyKnownMap) {
+  MapConfig cfg;
+  cfg.box_min_W = Vec3(-3, -3, 0);
+  cfg.box_max_W = Vec3(3, 3, 2.5);
+  OccupancyMap map(cfg);
+  for (std::size_t i = 0; i < map.numVoxels(); ++i) map.setState(map.indexOf(i), VoxelState::kFree);
+  map.commitUpdate();
+  DistanceField edf;
+  edf.computeFull(map);
+  PlanningContext ctx;
+  ctx.map = &map;
+  ctx.distance_field = &edf;
+  ctx.p_W = Vec3(0, 0, 1.2);
+  const PlanResult r = SplatPlanner(deterministicConfig()).plan(ctx);
+  EXPECT_EQ(r.status, PlanResult::Status::kExplorationComplete);
+  EXPECT_FALSE(r.reason.empty());
+}
+
+TEST(SplatPlanner, RegisteredByNameWithValidatedSettings) {
+  registerSplatPlanner();
+  registerSplatPlanner();  // idempotent
+  auto p = PlannerRegistry::instance().create("splat", {{"n_scores", "5"}, {"r_thresh_m", "2.0"}});
+  EXPECT_EQ(p->name(), "splat");
+  EXPECT_THROW(PlannerRegistry::instance().create("splat", {{"n_scroes", "5"}}), InvalidArgument);
+  EXPECT_THROW(PlannerRegistry::instance().create("splat", {{"n_scores", "five"}}), InvalidArgument);
+  EXPECT_THROW(PlannerRegistry::instance().create("splat", {{"lambda_m", "-1"}}), InvalidArgument);
+}
