@@ -20,26 +20,34 @@ template <typename T>
 
 // Distance along the unit ray (voxel units, from o_v) to the first unknown voxel and to the
 // end of that unknown run; returns false when the ray sees no unknown voxel, or meets an
-// occupied one first. Amanatides & Woo traversal, stopping at the grid or at `len`.
-bool unknownSegment(const OccupancyMap& map, const Vec3& o_v, const Vec3& dir, double len, double* da, double* db) {
+// occupied one first. Amanatides & Woo traversal on the linear index (one add per step),
+// stopping at the grid or at `len`.
+bool unknownSegment(const Voxel* voxels, const Index3& dims, const Vec3& o_v, const Vec3& dir, double len, double* da,
+                    double* db) {
   Index3 c;
-  int step[3];
+  std::ptrdiff_t stride[3] = {1, dims.x(), static_cast<std::ptrdiff_t>(dims.x()) * dims.y()};
+  std::ptrdiff_t step[3];
+  int left[3];  // steps left before leaving the grid along each axis
   double t_max[3], t_delta[3];
   for (int a = 0; a < 3; ++a) {
     c[a] = static_cast<int>(std::floor(o_v[a]));
+    if (c[a] < 0 || c[a] >= dims[a]) return false;  // viewpoint outside the box
     if (dir[a] > 0) {
-      step[a] = 1; t_delta[a] = 1.0 / dir[a]; t_max[a] = (c[a] + 1 - o_v[a]) / dir[a];
+      step[a] = stride[a]; t_delta[a] = 1.0 / dir[a]; t_max[a] = (c[a] + 1 - o_v[a]) / dir[a];
+      left[a] = dims[a] - 1 - c[a];
     } else if (dir[a] < 0) {
-      step[a] = -1; t_delta[a] = -1.0 / dir[a]; t_max[a] = (c[a] - o_v[a]) / dir[a];
+      step[a] = -stride[a]; t_delta[a] = -1.0 / dir[a]; t_max[a] = (c[a] - o_v[a]) / dir[a];
+      left[a] = c[a];
     } else {
       step[a] = 0; t_delta[a] = std::numeric_limits<double>::infinity(); t_max[a] = t_delta[a];
+      left[a] = 1 << 30;
     }
   }
+  std::ptrdiff_t idx = c.x() * stride[0] + c.y() * stride[1] + c.z() * stride[2];
   double t = 0.0;
   bool in_unknown = false;
   while (t < len) {
-    if (!map.contains(c)) break;  // outside the box: nothing more to explore along this ray
-    const VoxelState s = map.state(c);
+    const VoxelState s = voxels[idx].state;
     if (!in_unknown) {
       if (s == VoxelState::kOccupied) return false;
       if (s == VoxelState::kUnknown) {
@@ -50,10 +58,12 @@ bool unknownSegment(const OccupancyMap& map, const Vec3& o_v, const Vec3& dir, d
       *db = t;
       return true;
     }
-    const int a = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
+    const bool x_first = (t_max[0] <= t_max[1]) & (t_max[0] <= t_max[2]);
+    const int a = x_first ? 0 : (t_max[1] <= t_max[2] ? 1 : 2);
     t = t_max[a];
+    if (left[a]-- == 0) break;  // outside the box: nothing more to explore along this ray
     t_max[a] += t_delta[a];
-    c[a] += step[a];
+    idx += step[a];
   }
   if (in_unknown) *db = std::min(t, len);
   return in_unknown;
@@ -91,7 +101,7 @@ ViewGain computeViewGain(const OccupancyMap& map, const Vec3& p_W, const ViewGai
       // (the thesis' form, without it, overcounts rays far from the horizon).
       const Vec3 dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
       double da = 0.0, db = 0.0;
-      if (!unknownSegment(map, o_v, dir, len_v, &da, &db)) continue;
+      if (!unknownSegment(map.voxels().data(), map.dims(), o_v, dir, len_v, &da, &db)) continue;
       const double a_m = da * r, b_m = db * r;
       col += k * std::cos(el) * (b_m * b_m * b_m - a_m * a_m * a_m);
     }
