@@ -1,5 +1,6 @@
 #include "sim/mesh.hpp"
 
+#include <algorithm>
 #include <limits>
 #include <string>
 
@@ -73,6 +74,42 @@ void TriangleMesh::validate() const {
     if ((b - a).cross(c - a).norm() <= 0.0f)
       throw InvalidArgument("mesh triangle " + std::to_string(t) + " is degenerate (zero area)");
   }
+}
+
+namespace {
+
+Vec3 closestPointOnSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  if (len2 <= 0.0) return a;
+  const double t = std::clamp((p - a).dot(ab) / len2, 0.0, 1.0);
+  return a + t * ab;
+}
+
+}  // namespace
+
+Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  // Project p on the triangle's plane; if the projection is inside (same side of all three
+  // edges), it is the answer. Otherwise the closest point lies on the boundary.
+  const Vec3 n = (b - a).cross(c - a);
+  const double n2 = n.squaredNorm();
+  if (n2 > 0.0) {
+    const Vec3 q = p - ((p - a).dot(n) / n2) * n;
+    const bool inside = (b - a).cross(q - a).dot(n) >= 0.0 && (c - b).cross(q - b).dot(n) >= 0.0 &&
+                        (a - c).cross(q - c).dot(n) >= 0.0;
+    if (inside) return q;
+  }
+  const Vec3 e[3] = {closestPointOnSegment(p, a, b), closestPointOnSegment(p, b, c), closestPointOnSegment(p, c, a)};
+  int best = 0;
+  double best2 = (p - e[0]).squaredNorm();
+  for (int k = 1; k < 3; ++k) {
+    const double d2 = (p - e[k]).squaredNorm();
+    if (d2 < best2) {
+      best2 = d2;
+      best = k;
+    }
+  }
+  return e[best];
 }
 
 }  // namespace voxplore::sim

@@ -37,4 +37,7 @@ struct TriangleMesh {
   void validate() const;
 };
 
+/// Closest point of the triangle (a, b, c) to p (exact; degenerate triangles handled as segments).
+Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
 }  // namespace voxplore::sim

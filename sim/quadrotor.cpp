@@ -64,13 +64,6 @@ class OdeLibrary {
 // a triangle is listed in every cell its bounding box overlaps and whose box its plane cuts
 // (a conservative test: any cell holding a point of the triangle passes it).
 
-Vec3 closestPointOnSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
-  const Vec3 ab = b - a;
-  const double len2 = ab.squaredNorm();
-  if (len2 <= 0.0) return a;
-  const double t = std::clamp((p - a).dot(ab) / len2, 0.0, 1.0);
-  return a + t * ab;
-}
 
 struct Triangle {
   Vec3 a, b, c;
@@ -199,29 +192,6 @@ Vec3 toVec3(const dReal* v) { return Vec3(v[0], v[1], v[2]); }
 
 }  // namespace
 
-Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  // Project p on the triangle's plane; if the projection is inside (same side of all three
-  // edges), it is the answer. Otherwise the closest point lies on the boundary.
-  const Vec3 n = (b - a).cross(c - a);
-  const double n2 = n.squaredNorm();
-  if (n2 > 0.0) {
-    const Vec3 q = p - ((p - a).dot(n) / n2) * n;
-    const bool inside = (b - a).cross(q - a).dot(n) >= 0.0 && (c - b).cross(q - b).dot(n) >= 0.0 &&
-                        (a - c).cross(q - c).dot(n) >= 0.0;
-    if (inside) return q;
-  }
-  const Vec3 e[3] = {closestPointOnSegment(p, a, b), closestPointOnSegment(p, b, c), closestPointOnSegment(p, c, a)};
-  int best = 0;
-  double best2 = (p - e[0]).squaredNorm();
-  for (int k = 1; k < 3; ++k) {
-    const double d2 = (p - e[k]).squaredNorm();
-    if (d2 < best2) {
-      best2 = d2;
-      best = k;
-    }
-  }
-  return e[best];
-}
 
 void QuadrotorSimConfig::validate() const {
   if (!(step_rate_hz >= 500.0 && step_rate_hz <= 1.0e6)) bad("quadrotor_sim.step_rate_hz", step_rate_hz, "[500, 1e6] Hz");

@@ -64,9 +64,6 @@ struct ContactEvent {
   std::size_t triangle = 0;        ///< index of the mesh triangle holding point_W
 };
 
-/// Closest point of the triangle (a, b, c) to p (exact; degenerate triangles handled as segments).
-Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
-
 class Quadrotor {
  public:
   /// Validates params and config (throws InvalidArgument). Starts at rest at the origin,
