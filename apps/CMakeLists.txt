@@ -1,1 +1,2 @@
 add_subdirectory(map_demo)
+add_subdirectory(sim)

@@ -17,8 +17,9 @@ add_library(voxplore_sim
   scene.cpp
   scene_checks.cpp
   scene_generators.cpp
+  exploration_run.cpp
 )
 add_library(voxplore::sim ALIAS voxplore_sim)
 target_include_directories(voxplore_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(voxplore_sim PUBLIC voxplore::core voxplore::control PRIVATE PkgConfig::ODE embree yaml-cpp)
+target_link_libraries(voxplore_sim PUBLIC voxplore::core voxplore::control voxplore::planning PRIVATE PkgConfig::ODE embree yaml-cpp)
 voxplore_set_warnings(voxplore_sim)

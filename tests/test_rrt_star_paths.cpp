@@ -303,7 +303,7 @@ TEST(RrtStarPaths, StartTooCloseToTheFloorIsMovedToTheNearestValidPoint) {
   EXPECT_EQ(firstViolation(map, edf, r.waypoints_W, cfg.collision_radius_m, 1), -1.0);  // after the escape
 }
 
-TEST(RrtStarPaths, StartWithNoValidPointWithinHalfAMetreIsReportedNotThrown) {
+TEST(RrtStarPaths, StartWithNoValidPointWithinTheRecoveryRadiusIsReportedNotThrown) {
   OccupancyMap map = makeRoom(Wall::kNone);
   fillBox(map, Vec3(-2.0, -1.0, 0.5), Vec3(0.0, 1.0, 2.5), VoxelState::kUnknown);  // unexplored block
   map.commitUpdate();
@@ -326,6 +326,37 @@ TEST(RrtStarPaths, StartWithNoValidPointWithinHalfAMetreIsReportedNotThrown) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(planner.plan(Vec3(3.0, 0.0, 1.5), Vec3(nan, 0.0, 1.0), 1).status, PathStatus::kInvalidInput);
   EXPECT_EQ(planner.plan(Vec3(30.0, 0.0, 1.5), Vec3(3.0, 0.0, 1.0), 1).status, PathStatus::kInvalidInput);
+}
+
+// A floor lying on the box's bottom face has no voxel layer of its own below it: the faces of
+// the box are obstacles themselves.
+TEST(RrtStarPaths, BoxFacesKeepTheCollisionRadiusEvenWithoutMappedWalls) {
+  OccupancyMap map(roomConfig());
+  fillBox(map, Vec3(-10, -10, -10), Vec3(10, 10, 10), VoxelState::kFree);  // no shell at all
+  map.commitUpdate();
+  const DistanceField edf = fieldOf(map);
+  const RrtStarConfig cfg = iterConfig();
+  const RrtStarPaths planner(map, edf, cfg);
+  EXPECT_FALSE(planner.isValid(Vec3(0.0, 0.0, 0.25)));   // 0.25 m above the bottom face
+  EXPECT_TRUE(planner.isValid(Vec3(0.0, 0.0, 0.35)));
+  EXPECT_FALSE(planner.isValid(Vec3(4.8, 0.0, 1.5)));    // 0.2 m from the x face
+  EXPECT_FALSE(planner.isValid(Vec3(0.0, 2.3, 1.5)));
+  EXPECT_FALSE(planner.isValid(Vec3(0.0, 0.0, 2.75)));
+  RrtStarConfig open = cfg;
+  open.box_faces_are_obstacles = false;
+  EXPECT_TRUE(RrtStarPaths(map, edf, open).isValid(Vec3(0.0, 0.0, 0.25)));
+
+  // A goal near the floor: the path ends in the goal region but stays 0.3 m off every face.
+  const PathResult r = planner.plan(Vec3(-3.0, 0.0, 1.5), Vec3(3.0, 1.0, 0.05), 5);
+  ASSERT_TRUE(r.found) << pathStatusName(r.status);
+  for (std::size_t i = 1; i < r.waypoints_W.size(); ++i) {
+    const Vec3 a = r.waypoints_W[i - 1], b = r.waypoints_W[i];
+    for (double t = 0.0; t <= 1.0; t += 0.01) {
+      const Vec3 p = a + t * (b - a);
+      const double face = std::min((p - roomConfig().box_min_W).minCoeff(), (roomConfig().box_max_W - p).minCoeff());
+      ASSERT_GE(face, cfg.collision_radius_m - 1e-9) << p.transpose();
+    }
+  }
 }
 
 TEST(RrtStarPaths, StartAlreadyInTheGoalRegionIsAOnePointExactPath) {

@@ -187,7 +187,16 @@ struct Geometry {
   bool stateValid(const Vec3& p_W) const {
     // Unknown voxels are obstacles of the field, so unexplored space is never entered
     // (thesis §2.5.4: "les voxels inconnus sont assimilés à des voxels occupés").
-    return edf->distanceAt(*map, p_W) >= cfg.collision_radius_m;
+    return edf->distanceAt(*map, p_W) >= cfg.collision_radius_m && boxClearance(p_W) >= cfg.collision_radius_m;
+  }
+
+  /// Distance to the nearest face of the map box (+inf when the faces are not obstacles).
+  /// The box bounds the flight; a surface lying on a face (the floor of most scenes) may not
+  /// be in the map at all, since its voxels are only seen from inside.
+  double boxClearance(const Vec3& p_W) const {
+    if (!cfg.box_faces_are_obstacles) return std::numeric_limits<double>::infinity();
+    const Vec3 lo = p_W - map->config().box_min_W, hi = map->config().box_max_W - p_W;
+    return std::min(lo.minCoeff(), hi.minCoeff());
   }
 
   /// Every voxel touched by a→b keeps the clearance. Checking the voxels themselves rather
@@ -202,6 +211,25 @@ struct Geometry {
     const double radius = cfg.collision_radius_m;
     if (!m.contains(m.voxelAt(a_W)) || !m.contains(m.voxelAt(b_W))) {  // also bounds the walk
       if (t_invalid) *t_invalid = 0.0;
+      return false;
+    }
+    // The shrunk box is convex: a segment is inside when both ends are.
+    if (boxClearance(a_W) < radius) {
+      if (t_invalid) *t_invalid = 0.0;
+      return false;
+    }
+    if (boxClearance(b_W) < radius) {
+      if (t_invalid) {  // where a→b leaves the box shrunk by the radius
+        double t_exit = 1.0;
+        const Vec3 lo = map->config().box_min_W + Vec3::Constant(radius);
+        const Vec3 hi = map->config().box_max_W - Vec3::Constant(radius);
+        for (int k = 0; k < 3; ++k) {
+          const double d = b_W[k] - a_W[k];
+          if (d > 0.0 && b_W[k] > hi[k]) t_exit = std::min(t_exit, (hi[k] - a_W[k]) / d);
+          if (d < 0.0 && b_W[k] < lo[k]) t_exit = std::min(t_exit, (lo[k] - a_W[k]) / d);
+        }
+        *t_invalid = std::max(0.0, t_exit);
+      }
       return false;
     }
     return forEachVoxelOnSegment(m, a_W, b_W, [&](const Index3& c, double t) {

@@ -68,11 +68,12 @@ SplatPlannerConfig SplatPlannerConfig::fromParams(const PlannerParams& params) {
     else if (key == "rrt_goal_elevation_max_rad") c.paths.goal_elevation_max_rad = parseNumber(key, value);
     else if (key == "panorama_step_deg") c.panorama_step_rad = parseNumber(key, value) * kPi / 180.0;
     else if (key == "retry_budget_factor") c.retry_budget_factor = parseNumber(key, value);
+    else if (key == "rrt_start_recovery_m") c.paths.start_recovery_radius_m = parseNumber(key, value);
     else
       throw InvalidArgument("splat planner: unknown setting '" + key +
                             "'; known: lambda_m, reach_lambdas, sample_cell_m, r_thresh_m, max_candidates, n_scores, "
                             "n_uniform, rrt_budget_s, rrt_range_m, rrt_max_iterations, rrt_goal_elevation_max_rad, "
-                            "panorama_step_deg, retry_budget_factor");
+                            "panorama_step_deg, retry_budget_factor, rrt_start_recovery_m");
   }
   c.validate();
   return c;
@@ -93,6 +94,63 @@ void SplatPlannerConfig::validate() const {
 SplatPlanner::SplatPlanner(const SplatPlannerConfig& config) : config_(config), scorer_(config.scorer) {
   config_.validate();
 }
+
+namespace {
+
+/// The minimum-snap polynomial does not follow the straight segments of the path: it bulges
+/// out at corners. Sampled every half voxel of arc, a trajectory point must keep the
+/// clearance its straight segment has (the collision radius, or less on the segment leaving
+/// a start that was already too close). Where it does not, the segment's midpoint becomes a
+/// waypoint and the trajectory is solved again (Richter, Bry & Roy 2016, §5), at most 12 times.
+MinSnapTrajectory clearTrajectory(std::vector<Vec3> knots, std::vector<double> yaws, const PlanningContext& ctx,
+                                  const MinSnapOptions& options, std::string* problem) {
+  const OccupancyMap& map = *ctx.map;
+  const DistanceField& edf = *ctx.distance_field;
+  const double step_s = 0.5 * map.resolution() / std::max(ctx.limits.v_max, 1e-3);
+  for (int attempt = 0;; ++attempt) {
+    MinSnapTrajectory traj = MinSnapTrajectory::plan(knots, yaws, ctx.limits, options);
+    const std::vector<Vec3>& kn = traj.knots();
+    const std::vector<double>& T = traj.segmentTimes();
+    double t0 = 0.0;
+    int bad_segment = -1;
+    for (std::size_t sgi = 0; sgi < T.size() && bad_segment < 0; ++sgi) {
+      // The clearance of the straight piece (sampled every quarter voxel): the collision
+      // radius on RRT* segments, less on the piece leaving a recovered start.
+      double need = ctx.collision_radius_m;
+      const double len = (kn[sgi + 1] - kn[sgi]).norm();
+      const int n = 1 + static_cast<int>(std::ceil(4.0 * len / map.resolution()));
+      for (int i = 0; i <= n; ++i)
+        need = std::min<double>(need, edf.distanceAt(map, kn[sgi] + (kn[sgi + 1] - kn[sgi]) * (double(i) / n)));
+      for (double t = 0.0; t <= T[sgi]; t += step_s) {
+        const Vec3 p = traj.sample(t0 + t).p;
+        const double box = std::min((p - map.config().box_min_W).minCoeff(), (map.config().box_max_W - p).minCoeff());
+        if (edf.distanceAt(map, p) < need - 1e-6 || box < std::min<double>(need, ctx.collision_radius_m) - 1e-6) {
+          bad_segment = static_cast<int>(sgi);
+          break;
+        }
+      }
+      t0 += T[sgi];
+    }
+    if (bad_segment < 0) return traj;
+    if (attempt == 12) {
+      *problem = "the trajectory leaves the path's clearance after 12 added waypoints";
+      return traj;
+    }
+    // Add the midpoint of the bad piece to the waypoints, in the waypoint segment w holding
+    // it (the knots are the waypoints plus split points on the straight segments between
+    // them), with the yaw the trajectory had there.
+    const std::size_t b = static_cast<std::size_t>(bad_segment);
+    std::size_t w = 0;
+    for (std::size_t i = 1; i <= b; ++i)
+      if (w + 1 < knots.size() && (kn[i] - knots[w + 1]).norm() < 1e-9) ++w;
+    double t_mid = 0.5 * T[b];
+    for (std::size_t i = 0; i < b; ++i) t_mid += T[i];
+    knots.insert(knots.begin() + static_cast<std::ptrdiff_t>(w) + 1, 0.5 * (kn[b] + kn[b + 1]));
+    yaws.insert(yaws.begin() + static_cast<std::ptrdiff_t>(w) + 1, traj.sample(t_mid).yaw);
+  }
+}
+
+}  // namespace
 
 PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   ctx.validate();
@@ -164,6 +222,15 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
       }
     }
   }
+  const bool any_path = std::any_of(result.evaluations.begin(), result.evaluations.end(),
+                                    [](const GoalEvaluation& e) { return e.path_found; });
+  if (!have_best && !any_path) {
+    // Nowhere to go is not "nothing left to see": the vehicle may be boxed in by unknown
+    // space it cannot see from where it is (right above or under it).
+    result.status = PlanResult::Status::kFailed;
+    result.reason = "no path to any of the " + std::to_string(goals.goals.size()) + " goals (two RRT* rounds)";
+    return result;
+  }
   if (!have_best) {
     result.status = PlanResult::Status::kExplorationComplete;
     result.reason = "no reachable goal yields unknown volume (" + std::to_string(goals.goals.size()) +
@@ -178,18 +245,47 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   for (std::size_t i = 1; i + 1 < best.path.size(); ++i)
     result.yaw_rad[i] = computeViewGain(map, best.path[i], vg).best_yaw_rad;
   if (best.path.size() > 1) result.yaw_rad.back() = best.view.best_yaw_rad;
-  // 4. The trajectory (a path of one point: turn on the spot to the best yaw).
-  std::vector<Vec3> knots = best.path;
-  std::vector<double> yaws = result.yaw_rad;
-  if (knots.size() == 1) {
-    knots.push_back(knots.front());
-    yaws.push_back(best.view.best_yaw_rad);
+  // 4. The trajectory. Each waypoint's yaw is limited to the turn its segment allows at half
+  // the yaw-rate limit over the segment's trapezoidal time: a large turn on a short segment
+  // would stretch the segment's time, and a long segment of a minimum-snap polynomial with
+  // free interior velocities swings far off its straight line. Whatever turn to the chosen
+  // view is left is flown on the spot after arrival, as a second trajectory.
+  const double final_yaw = best.view.best_yaw_rad;
+  for (std::size_t i = 1; i < best.path.size(); ++i) {
+    const double seg_s = trapezoidalTime((best.path[i] - best.path[i - 1]).norm(), ctx.limits.v_max, ctx.limits.a_max);
+    const double allowed = 0.5 * ctx.limits.yaw_rate_max * seg_s;
+    const double want = wrapPi(result.yaw_rad[i] - result.yaw_rad[i - 1]);
+    result.yaw_rad[i] = result.yaw_rad[i - 1] + std::clamp(want, -allowed, allowed);
   }
   try {
-    result.trajectory.push_back(MinSnapTrajectory::plan(knots, yaws, ctx.limits, config_.trajectory));
+    if (best.path.size() > 1) {
+      std::string problem;
+      MinSnapTrajectory traj = clearTrajectory(best.path, result.yaw_rad, ctx, config_.trajectory, &problem);
+      if (problem.empty()) {
+        result.trajectory.push_back(std::move(traj));
+      } else {
+        // A rest-to-rest single segment is a straight line (its position polynomial is one
+        // scalar profile along the segment): stopping at every waypoint flies the path itself.
+        for (std::size_t i = 1; i < best.path.size(); ++i)
+          result.trajectory.push_back(MinSnapTrajectory::plan({best.path[i - 1], best.path[i]},
+                                                              {result.yaw_rad[i - 1], result.yaw_rad[i]}, ctx.limits,
+                                                              config_.trajectory));
+      }
+    }
+    const double turn = wrapPi(final_yaw - result.yaw_rad.back());
+    if (std::abs(turn) > 1e-3) {
+      const Vec3 end = best.path.back();
+      result.trajectory.push_back(MinSnapTrajectory::plan({end, end}, {result.yaw_rad.back(), result.yaw_rad.back() + turn},
+                                                          ctx.limits, config_.trajectory));
+    }
   } catch (const InvalidArgument& e) {
     result.status = PlanResult::Status::kFailed;
     result.reason = std::string("trajectory failed: ") + e.what();
+    return result;
+  }
+  if (result.trajectory.empty()) {
+    result.status = PlanResult::Status::kFailed;
+    result.reason = "the chosen view is where the vehicle already is, facing its best yaw";
     return result;
   }
   result.status = PlanResult::Status::kPlanned;

@@ -51,7 +51,7 @@ struct PlanResult {
   Status status = Status::kFailed;
   std::vector<Vec3> path_W;               ///< chosen path, current position first
   std::vector<double> yaw_rad;            ///< yaw per waypoint
-  std::vector<MinSnapTrajectory> trajectory;  ///< the trajectory to fly (one, or none)
+  std::vector<MinSnapTrajectory> trajectory;  ///< trajectories to fly one after the other (none if not planned)
   double predicted_gain_m3 = 0.0;         ///< U of the chosen path's end view
   double gain_per_s = 0.0;                ///< g = U / T (thesis eq. 2.5)
   std::size_t goals_considered = 0;

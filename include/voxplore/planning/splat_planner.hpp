@@ -25,7 +25,7 @@ struct SplatPlannerConfig {
 
   /// Settings from key → value text: lambda_m, reach_lambdas, sample_cell_m, r_thresh_m,
   /// max_candidates, n_scores, n_uniform, rrt_budget_s, rrt_range_m, rrt_max_iterations,
-  /// rrt_goal_elevation_max_rad, panorama_step_deg, retry_budget_factor. Throws
+  /// rrt_goal_elevation_max_rad, panorama_step_deg, retry_budget_factor, rrt_start_recovery_m. Throws
   /// InvalidArgument naming an unknown key or a bad value.
   static SplatPlannerConfig fromParams(const PlannerParams& params);
   void validate() const;

@@ -1,0 +1,194 @@
+// voxplore-sim: flies a simulated drone through a scene with an exploration planner and
+// scores the run (explored volume over time, coverage, collisions), writing its outputs and
+// a plot of explored volume against time.
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "sim/exploration_run.hpp"
+#include "sim/scene.hpp"
+#include "voxplore/core/error.hpp"
+#include "voxplore/planning/splat_planner.hpp"
+
+using namespace voxplore;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string exeDir() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : p.parent_path().string();
+}
+
+/// Scene files: $VOXPLORE_SCENE_DIR, else the installed share folder, else the source tree.
+std::string sceneDir() {
+  if (const char* d = std::getenv("VOXPLORE_SCENE_DIR"); d && *d) return d;
+  const fs::path installed = fs::path(exeDir()) / ".." / "share" / "voxplore" / "scenes";
+  if (fs::is_directory(installed)) return installed.string();
+  return VOXPLORE_SOURCE_SCENE_DIR;
+}
+
+std::string plotScript() {
+  const fs::path installed = fs::path(exeDir()) / ".." / "share" / "voxplore" / "scripts" / "plot_run.py";
+  if (fs::exists(installed)) return installed.string();
+  return VOXPLORE_SOURCE_SCRIPT_DIR "/plot_run.py";
+}
+
+std::string shellQuote(const std::string& s) {
+  std::string o = "'";
+  for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return o + "'";
+}
+
+/// Runs the plotting script on the output folder; false (with a message) if it failed.
+bool plotRun(const std::string& out_dir) {
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string cmd = python + " " + shellQuote(plotScript()) + " " + shellQuote(out_dir);
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    std::fprintf(stderr, "warning: plotting failed (%s exited with %d); volume.csv holds the data\n", cmd.c_str(), rc);
+    return false;
+  }
+  return true;
+}
+
+/// The output folder must exist (or be creatable) and take a file.
+std::string checkWritable(const std::string& out_dir) {
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (!fs::is_directory(out_dir))
+    return "cannot create the output folder '" + out_dir + "'" + (ec ? ": " + ec.message() : std::string());
+  const fs::path probe = fs::path(out_dir) / ".voxplore-write-test";
+  {
+    std::ofstream f(probe);
+    if (!f) return "the output folder '" + out_dir + "' is not writable";
+  }
+  fs::remove(probe, ec);
+  return "";
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  registerSplatPlanner();
+  CLI::App app{"voxplore-sim: simulated autonomous exploration of a scene with a depth camera"};
+  std::string scene_arg = "maze";
+  std::string planner = "splat";
+  std::uint64_t seed = 1;
+  double time_budget = 0.0;
+  std::string out_dir;
+  std::string config_file;
+  bool realtime = false, deterministic = false, no_plot = false, quiet = false, list = false;
+  bool control_on_odometry = false, no_noise = false;
+  int threads = 0;
+  app.add_option("--scene", scene_arg, "scene name (see --list) or path to a scene YAML file")->capture_default_str();
+  app.add_option("--planner", planner, "exploration planner (see --list)")->capture_default_str();
+  app.add_option("--seed", seed, "seed of every random choice of the run")->capture_default_str();
+  app.add_option("--time-budget", time_budget, "simulated seconds to explore (default: the scene's budget)");
+  app.add_option("--out", out_dir, "output folder (default: out/<scene>-<planner>-s<seed>)");
+  app.add_option("--config", config_file, "YAML file of run settings (rates, noise, planner_params, ...)");
+  app.add_option("--threads", threads, "depth rendering threads (default 2)");
+  app.add_flag("--realtime", realtime, "pace simulated time to the wall clock (default: as fast as possible)");
+  app.add_flag("--deterministic", deterministic,
+               "charge a fixed modelled planning time and stop RRT* on iterations: bit-for-bit replays");
+  app.add_flag("--control-on-odometry", control_on_odometry, "fly on noisy odometry instead of ground truth");
+  app.add_flag("--no-noise", no_noise, "ground-truth depth and odometry");
+  app.add_flag("--no-plot", no_plot, "do not write volume.png");
+  app.add_flag("--quiet", quiet, "no progress line");
+  app.add_flag("--list", list, "list the known scenes and planners, then exit");
+  CLI11_PARSE(app, argc, argv);
+
+  if (list) {
+    std::printf("scenes: %s\nplanners: %s\n", joined(sim::builtinSceneNames()).c_str(),
+                joined(PlannerRegistry::instance().names()).c_str());
+    return 0;
+  }
+  try {
+    sim::ExplorationRunConfig cfg;
+    if (!config_file.empty()) cfg = sim::loadRunConfig(config_file, cfg);
+    // Command-line options override the config file.
+    if (app.count("--seed") || config_file.empty()) cfg.seed = seed;
+    if (app.count("--planner") || config_file.empty()) cfg.planner = planner;
+    if (app.count("--time-budget")) {
+      if (!(time_budget > 0.0) || time_budget > 1e6) {
+        std::fprintf(stderr, "error: --time-budget %g is out of range; allowed: (0, 1e6] simulated seconds\n",
+                     time_budget);
+        return 2;
+      }
+      cfg.time_budget_s = time_budget;
+    }
+    if (threads != 0) cfg.render_threads = threads;
+    if (realtime) cfg.realtime = true;
+    if (deterministic) cfg.deterministic = true;
+    if (control_on_odometry) cfg.control_on_odometry = true;
+    if (no_noise) cfg.depth_noise = cfg.odometry_noise = false;
+    cfg.validate();
+    {
+      const std::vector<std::string> known = PlannerRegistry::instance().names();
+      if (std::find(known.begin(), known.end(), cfg.planner) == known.end()) {
+        std::fprintf(stderr, "error: unknown planner '%s'; known planners: %s\n", cfg.planner.c_str(),
+                     joined(known).c_str());
+        return 2;
+      }
+    }
+
+    sim::TriangleMesh mesh;
+    const sim::Scene scene = sim::builtinScene(scene_arg, sceneDir(), &mesh);
+    if (out_dir.empty()) out_dir = "out/" + scene.name + "-" + cfg.planner + "-s" + std::to_string(cfg.seed);
+    if (const std::string problem = checkWritable(out_dir); !problem.empty()) {
+      std::fprintf(stderr, "error: %s; pass a writable folder with --out\n", problem.c_str());
+      return 2;
+    }
+
+    const sim::ObservableVolume obs = sim::computeObservableVolume(scene, mesh, scene.resolution_m, sim::defaultCacheDir());
+    const double budget = cfg.time_budget_s > 0.0 ? cfg.time_budget_s : scene.time_budget_s;
+    std::printf("scene %s: %s\n", scene.name.c_str(), scene.description.c_str());
+    std::printf("planner %s, seed %llu, budget %.0f s%s, observable volume %.1f m³%s\n", cfg.planner.c_str(),
+                static_cast<unsigned long long>(cfg.seed), budget, cfg.deterministic ? ", deterministic" : "",
+                obs.total_m3, obs.from_cache ? " (cached)" : "");
+    std::fflush(stdout);
+
+    sim::ExplorationRun run(scene, mesh, cfg, obs);
+    const bool tty = isatty(fileno(stderr)) != 0;
+    double last_line_t = -1e9;
+    const sim::ExplorationRunResult& r = run.run([&](const sim::RunProgress& p) {
+      if (quiet) return;
+      if (tty) {
+        std::fprintf(stderr, "\r  t %7.1f s  explored %8.1f m³  coverage %5.1f %%  RTF %5.2f  %-10s", p.t_s,
+                     p.explored_m3, 100.0 * p.coverage, p.real_time_factor, p.phase.c_str());
+        if (p.phase == "done") std::fprintf(stderr, "\n");
+      } else if (p.t_s - last_line_t >= 60.0 || p.phase == "done") {
+        last_line_t = p.t_s;
+        std::fprintf(stderr, "  t %7.1f s  explored %8.1f m³  coverage %5.1f %%  RTF %5.2f  %s\n", p.t_s,
+                     p.explored_m3, 100.0 * p.coverage, p.real_time_factor, p.phase.c_str());
+      }
+    });
+    sim::writeRunOutputs(r, run.map(), out_dir);
+    if (!no_plot) plotRun(out_dir);
+
+    std::printf("%s", sim::summaryJson(r).c_str());
+    if (r.deterministic)
+      std::printf("wall time %.1f s, real-time factor %.2f\n", r.wall_time_s, r.real_time_factor);
+    std::printf("outputs in %s\n", out_dir.c_str());
+    return r.collisions > 0 ? 3 : 0;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  }
+}
