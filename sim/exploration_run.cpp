@@ -168,7 +168,7 @@ ExplorationRunConfig loadRunConfig(const std::string& yaml_path, const Explorati
 // The run
 
 struct ExplorationRun::Impl {
-  enum class Phase { kLowSpin, kTakeoff, kSpin, kExplore, kLanding, kDone };
+  enum class Phase { kLowSpin, kTakeoff, kSpin, kExplore, kFinalHover, kDone };
 
   Scene scene;
   ExplorationRunConfig cfg;
@@ -200,6 +200,7 @@ struct ExplorationRun::Impl {
   int failures = 0;
   std::size_t iteration = 0;
   Vec3 spawn_W = Vec3::Zero();
+  std::int64_t final_hover_end_k = 0;
 
   Impl(const Scene& s, const TriangleMesh& mesh, const ExplorationRunConfig& c, const ObservableVolume& obs)
       : scene(s),
@@ -339,14 +340,11 @@ struct ExplorationRun::Impl {
     map.commitUpdate();
   }
 
-  void beginLanding(std::int64_t k) {
-    phase = Phase::kLanding;
-    const Vec3 down(hold.p_W.x(), hold.p_W.y(), std::min(hold.p_W.z(), spawn_W.z()));
-    if ((down - hold.p_W).norm() < 1e-3) {
-      phase = Phase::kDone;
-      return;
-    }
-    startTrajectory(MinSnapTrajectory::plan({hold.p_W, down}, {hold.yaw_rad, hold.yaw_rad}, limits()), k);
+  /// After completion the vehicle hovers where it is for 2 s and the run ends. (Landing
+  /// would need a landing spot chosen on the map: the camera cannot see under the vehicle.)
+  void beginFinalHover(std::int64_t k) {
+    phase = Phase::kFinalHover;
+    final_hover_end_k = k + static_cast<std::int64_t>(std::llround(2.0 * cfg.dynamics_rate_hz));
   }
 
   /// Runs one planner iteration at step k (the drone hovers at `hold` meanwhile).
@@ -398,7 +396,7 @@ struct ExplorationRun::Impl {
       queued.assign(pending.trajectory.begin() + 1, pending.trajectory.end());
     } else if (pending.status == PlanResult::Status::kExplorationComplete) {
       result.end_reason = "exploration complete";
-      beginLanding(k);
+      beginFinalHover(k);
     } else if (++failures >= cfg.max_failed_iterations) {
       result.end_reason = "planner failed";
       phase = Phase::kDone;
@@ -434,7 +432,9 @@ struct ExplorationRun::Impl {
           think(k, T_WB_est);
         }
         break;
-      case Phase::kLanding: phase = Phase::kDone; break;
+      case Phase::kFinalHover:
+        if (k >= final_hover_end_k) phase = Phase::kDone;
+        break;
       case Phase::kDone: break;
     }
   }
@@ -458,7 +458,7 @@ struct ExplorationRun::Impl {
       case Phase::kTakeoff: return "takeoff";
       case Phase::kSpin: return "spin";
       case Phase::kExplore: return thinking ? "planning" : "exploring";
-      case Phase::kLanding: return "landing";
+      case Phase::kFinalHover: return "hovering";
       case Phase::kDone: return "done";
     }
     return "";
@@ -694,7 +694,7 @@ void writeObservableCache(const std::string& cache_dir, const std::string& path,
 ObservableVolume computeObservableVolume(const Scene& scene, const TriangleMesh& mesh, double resolution_m,
                                          const std::string& cache_dir) {
   Fnv key;
-  const std::uint32_t kVersion = 2;  // bump when the computation changes
+  const std::uint32_t kVersion = 3;  // bump when the computation changes
   key.bytes(&kVersion, sizeof kVersion);
   if (!mesh.vertices.empty()) key.bytes(mesh.vertices.data(), mesh.vertices.size() * sizeof(Vec3f));
   if (!mesh.triangles.empty()) key.bytes(mesh.triangles.data(), mesh.triangles.size() * sizeof(mesh.triangles[0]));
@@ -744,14 +744,19 @@ ObservableVolume computeObservableVolume(const Scene& scene, const TriangleMesh&
           continue;
         }
         if (!vox.occupied(i, j, k)) continue;
-        const int nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k}, {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
-        for (const auto& n : nb) {
-          if (n[0] < 0 || n[1] < 0 || n[2] < 0 || n[0] >= d[0] || n[1] >= d[1] || n[2] >= d[2]) continue;
-          if (fill.reached[vox.index(n[0], n[1], n[2])]) {
-            v.surface_m3 += vox.volumeInBox(i, j, k);
-            v.mask[idx] = 1;
-            break;
-          }
+        // A surface voxel touches reached free space by a face, an edge or a corner (room
+        // edges and corners bound it too).
+        bool touches = false;
+        for (int dz = -1; dz <= 1 && !touches; ++dz)
+          for (int dy = -1; dy <= 1 && !touches; ++dy)
+            for (int dx = -1; dx <= 1 && !touches; ++dx) {
+              const int x = i + dx, y = j + dy, z = k + dz;
+              if (x < 0 || y < 0 || z < 0 || x >= d[0] || y >= d[1] || z >= d[2]) continue;
+              touches = fill.reached[vox.index(x, y, z)] != 0;
+            }
+        if (touches) {
+          v.surface_m3 += vox.volumeInBox(i, j, k);
+          v.mask[idx] = 1;
         }
       }
   v.total_m3 = v.reachable_m3 + v.surface_m3;

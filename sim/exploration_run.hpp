@@ -9,8 +9,8 @@
 // or a fixed modelled time in deterministic mode so a run replays bit for bit).
 //
 // Mission: take off from just above the floor to the scene's start pose, turn 360° on the
-// spot, explore until the planner reports completion or the time budget ends, then land
-// (after completion). A contact of the collision sphere with the scene ends the run as failed.
+// spot, explore until the planner reports completion or the time budget ends, then hover
+// (2 s after completion). A contact of the collision sphere with the scene ends the run as failed.
 #pragma once
 
 #include <array>
@@ -74,7 +74,8 @@ struct ExplorationRunConfig {
 ExplorationRunConfig loadRunConfig(const std::string& yaml_path, const ExplorationRunConfig& base = {});
 
 /// Observable volume of a scene: voxels of the box 6-connected to the start through free
-/// space, plus the surface voxels bounding them, on the map's grid (DESIGN §5).
+/// space, plus the surface voxels bounding them (touching one of them by a face, an edge or a
+/// corner), on the map's grid (DESIGN §5).
 struct ObservableVolume {
   double reachable_m3 = 0.0;
   double surface_m3 = 0.0;

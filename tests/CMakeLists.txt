@@ -55,3 +55,28 @@ voxplore_add_test(test_rrt_star_paths)
 target_link_libraries(test_rrt_star_paths PRIVATE voxplore::planning)
 voxplore_add_test(test_splat_planner)
 target_link_libraries(test_splat_planner PRIVATE voxplore::planning)
+
+# Closed-loop SITL run.
+voxplore_add_test(test_exploration_run)
+target_link_libraries(test_exploration_run PRIVATE yaml-cpp)
+
+# voxplore-sim command line: bad input exits non-zero saying what is wrong and what is allowed;
+# a short run writes every output, the plot included.
+function(voxplore_cli_test name expect regex)
+  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DARGS=${ARGN}" -DEXPECT=${expect} "-DREGEX=${regex}"
+           "-DFILES=${VOXPLORE_CLI_FILES}" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.cmake)
+  set_tests_properties(${name} PROPERTIES LABELS integration TIMEOUT 600
+                       ENVIRONMENT "VOXPLORE_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli_cache")
+endfunction()
+set(sim_exe $<TARGET_FILE:voxplore-sim>)
+set(cli_out ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
+voxplore_cli_test(cli_unknown_scene fail "unknown scene .atlantis. .known: maze, offices_a" ${sim_exe} --scene atlantis --out ${cli_out}/x)
+voxplore_cli_test(cli_unknown_planner fail "unknown planner 'nbvp'; known planners: splat" ${sim_exe} --planner nbvp --out ${cli_out}/x)
+voxplore_cli_test(cli_negative_budget fail "--time-budget -5 is out of range; allowed: \\(0, 1e6\\]" ${sim_exe} --time-budget -5 --out ${cli_out}/x)
+voxplore_cli_test(cli_unwritable_out fail "cannot create the output folder '/proc/voxplore/run'.*pass a writable folder with --out" ${sim_exe} --out /proc/voxplore/run)
+voxplore_cli_test(cli_bad_config fail "no_such.yaml: cannot open the run config file" ${sim_exe} --config ${cli_out}/no_such.yaml --out ${cli_out}/x)
+voxplore_cli_test(cli_list ok "scenes: maze, offices_a.*planners: splat" ${sim_exe} --list)
+set(VOXPLORE_CLI_FILES ${cli_out}/short/summary.json ${cli_out}/short/volume.csv ${cli_out}/short/iterations.csv
+    ${cli_out}/short/trajectory.csv ${cli_out}/short/map.vxm ${cli_out}/short/occupied.ply ${cli_out}/short/volume.png)
+voxplore_cli_test(cli_short_maze_run ok "\"scene\": \"maze\".*outputs in" ${sim_exe} --deterministic --time-budget 20 --quiet --out ${cli_out}/short)
+unset(VOXPLORE_CLI_FILES)

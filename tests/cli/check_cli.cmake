@@ -1,0 +1,21 @@
+# Runs a command line (ARGS, a ;-list) and checks its exit code and output.
+#   EXPECT: "fail" (exit code must be non-zero) or "ok" (zero)
+#   REGEX:  a regular expression the combined stdout + stderr must match
+#   FILES:  (optional) files that must exist afterwards
+execute_process(COMMAND ${ARGS} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+set(all "${out}${err}")
+if(EXPECT STREQUAL "fail" AND rc EQUAL 0)
+  message(FATAL_ERROR "expected a non-zero exit code, got 0; output:\n${all}")
+endif()
+if(EXPECT STREQUAL "ok" AND NOT rc EQUAL 0)
+  message(FATAL_ERROR "expected exit code 0, got ${rc}; output:\n${all}")
+endif()
+if(NOT all MATCHES "${REGEX}")
+  message(FATAL_ERROR "output does not match '${REGEX}':\n${all}")
+endif()
+foreach(f IN LISTS FILES)
+  if(NOT EXISTS "${f}")
+    message(FATAL_ERROR "missing output file ${f}; output:\n${all}")
+  endif()
+endforeach()
+message(STATUS "exit code ${rc}, output matches '${REGEX}'")

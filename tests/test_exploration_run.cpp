@@ -1,0 +1,249 @@
+// Closed-loop SITL run: a short deterministic exploration of a small furnished room, its
+// replays, its outputs, the observable volume and the run settings.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "sim/box_world.hpp"
+#include "sim/exploration_run.hpp"
+#include "voxplore/core/error.hpp"
+#include "voxplore/core/map_io.hpp"
+
+using namespace voxplore;
+using namespace voxplore::sim;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// 7 × 5 × 2.5 m room with a pillar, a desk and a low cabinet.
+struct Room {
+  Scene scene;
+  TriangleMesh mesh;
+};
+
+Room smallRoom() {
+  BoxWorld w(Aabb{Vec3(-3.5, -2.5, 0.0), Vec3(3.5, 2.5, 2.5)});
+  w.addSolid(Aabb{Vec3(0.8, -0.3, 0.0), Vec3(1.3, 0.2, 2.5)});    // pillar
+  w.addSolid(Aabb{Vec3(-3.0, 1.4, 0.0), Vec3(-1.6, 2.2, 0.8)});   // desk
+  w.addSolid(Aabb{Vec3(2.2, -2.2, 0.0), Vec3(3.2, -1.4, 1.1)});   // cabinet
+  Room r;
+  r.mesh = w.toMesh();
+  Scene& s = r.scene;
+  s.name = "small_room";
+  s.description = "7 x 5 x 2.5 m room with a pillar, a desk and a cabinet";
+  s.box = w.room();
+  s.start.p_W = Vec3(-1.5, -0.5, 1.2);
+  s.start.yaw_rad = 0.0;
+  s.resolution_m = 0.1;
+  s.time_budget_s = 60.0;
+  return r;
+}
+
+ExplorationRunConfig deterministicConfig(std::uint64_t seed) {
+  ExplorationRunConfig c;
+  c.seed = seed;
+  c.deterministic = true;
+  c.render_threads = 2;
+  return c;
+}
+
+std::string readFile(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+std::size_t csvRows(const fs::path& p, std::size_t columns) {
+  std::ifstream f(p);
+  std::string line;
+  std::size_t rows = 0;
+  bool header = true;
+  while (std::getline(f, line)) {
+    // Quoted fields (the planner's reason) contain no commas of their own to count here:
+    // count the separators outside quotes.
+    std::size_t commas = 0;
+    bool quoted = false;
+    for (char c : line) {
+      if (c == '"') quoted = !quoted;
+      if (c == ',' && !quoted) ++commas;
+    }
+    EXPECT_EQ(commas + 1, columns) << p << ": " << line;
+    if (!header) ++rows;
+    header = false;
+  }
+  return rows;
+}
+
+struct RunOutcome {
+  ExplorationRunResult result;
+  std::string summary;
+  std::string map_bytes;
+};
+
+RunOutcome runRoom(std::uint64_t seed, const fs::path& out) {
+  const Room room = smallRoom();
+  const ObservableVolume obs = computeObservableVolume(room.scene, room.mesh, room.scene.resolution_m);
+  ExplorationRun run(room.scene, room.mesh, deterministicConfig(seed), obs);
+  RunOutcome o;
+  o.result = run.run();
+  writeRunOutputs(o.result, run.map(), out.string());
+  o.summary = readFile(out / "summary.json");
+  o.map_bytes = readFile(out / "map.vxm");
+  return o;
+}
+
+fs::path tempDir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("voxplore_test_run_" + name);
+  fs::remove_all(p);
+  return p;
+}
+
+}  // namespace
+
+TEST(ObservableVolume, EmptyBoxRoomIsTheWholeBox) {
+  BoxWorld w(Aabb{Vec3(0, 0, 0), Vec3(4, 3, 2)});
+  Scene s;
+  s.name = "empty";
+  s.box = w.room();
+  s.start.p_W = Vec3(2, 1.5, 1);
+  const TriangleMesh mesh = w.toMesh();
+  const ObservableVolume v = computeObservableVolume(s, mesh, 0.1);
+  // The walls lie on the box faces: the outer voxel layer touches them (surface, edges and
+  // corners included), the 38 × 28 × 18 voxels inside are reached free space.
+  EXPECT_NEAR(v.reachable_m3, 38 * 28 * 18 * 1e-3, 1e-9);
+  EXPECT_NEAR(v.total_m3, 4.0 * 3.0 * 2.0, 1e-9);
+  EXPECT_EQ(v.count, 40u * 30u * 20u);
+  EXPECT_EQ(v.dims, (std::array<int, 3>{40, 30, 20}));
+  EXPECT_FALSE(v.from_cache);
+}
+
+TEST(ObservableVolume, SolidsAreNotObservableInsideAndTheCacheReplays) {
+  const Room room = smallRoom();
+  const fs::path cache = tempDir("cache");
+  const ObservableVolume a = computeObservableVolume(room.scene, room.mesh, 0.1, cache.string());
+  const ObservableVolume b = computeObservableVolume(room.scene, room.mesh, 0.1, cache.string());
+  EXPECT_FALSE(a.from_cache);
+  EXPECT_TRUE(b.from_cache);
+  EXPECT_EQ(a.mask, b.mask);
+  EXPECT_EQ(a.total_m3, b.total_m3);
+  // Solids lying on voxel faces: the layers on both sides of a face touch it (surface), and
+  // the inner layer touches no reached voxel; so exactly the solids' volume is unobservable.
+  const double solids = 0.5 * 0.5 * 2.5 + 1.4 * 0.8 * 0.8 + 1.0 * 0.8 * 1.1;
+  EXPECT_NEAR(a.total_m3, 7.0 * 5.0 * 2.5 - solids, 1e-9);
+  // A corrupt cache file is ignored and rewritten.
+  for (const auto& e : fs::directory_iterator(cache)) {
+    std::ofstream f(e.path(), std::ios::binary | std::ios::trunc);
+    f << "garbage";
+  }
+  const ObservableVolume c = computeObservableVolume(room.scene, room.mesh, 0.1, cache.string());
+  EXPECT_FALSE(c.from_cache);
+  EXPECT_EQ(c.mask, a.mask);
+  EXPECT_TRUE(computeObservableVolume(room.scene, room.mesh, 0.1, cache.string()).from_cache);
+  fs::remove_all(cache);
+}
+
+TEST(ExplorationRun, ShortDeterministicRunReplaysExploresTheRoomAndWritesItsOutputs) {
+  const fs::path out_a = tempDir("a"), out_b = tempDir("b"), out_c = tempDir("c");
+  const RunOutcome a = runRoom(1, out_a);
+  const RunOutcome b = runRoom(1, out_b);
+  const RunOutcome c = runRoom(2, out_c);
+
+  // Same seed: identical summary and final map, bit for bit. Another seed: another flight.
+  EXPECT_EQ(a.summary, b.summary);
+  EXPECT_EQ(a.map_bytes, b.map_bytes);
+  EXPECT_EQ(readFile(out_a / "trajectory.csv"), readFile(out_b / "trajectory.csv"));
+  EXPECT_NE(readFile(out_a / "trajectory.csv"), readFile(out_c / "trajectory.csv"));
+
+  for (const RunOutcome* o : {&a, &c}) {
+    const ExplorationRunResult& r = o->result;
+    EXPECT_EQ(r.collisions, 0u) << "at " << r.collision_p_W.transpose() << ", t = " << r.collision_t_s;
+    EXPECT_GE(r.coverage, 0.90) << r.end_reason;
+    EXPECT_LE(r.coverage, 1.0);
+    EXPECT_LE(r.sim_duration_s, 60.0 + 1e-9);
+    EXPECT_GT(r.iterations, 0u);
+    EXPECT_GT(r.distance_flown_m, 1.0);
+    EXPECT_LE(r.t90_s, r.t95_s);
+    EXPECT_LE(r.t95_s, r.t99_s);
+    EXPECT_LE(r.t99_s, r.sim_duration_s);
+  }
+  std::printf("small room, seed 1: coverage %.3f in %.1f s (%s), %zu iterations, %.1f m flown, RTF %.2f\n",
+              a.result.coverage, a.result.sim_duration_s, a.result.end_reason.c_str(), a.result.iterations,
+              a.result.distance_flown_m, a.result.real_time_factor);
+
+  // The files exist and parse.
+  for (const char* f : {"volume.csv", "iterations.csv", "trajectory.csv", "summary.json", "timing.json", "map.vxm",
+                        "occupied.ply"})
+    EXPECT_TRUE(fs::exists(out_a / f)) << f;
+  const std::size_t volume_rows = csvRows(out_a / "volume.csv", 3);
+  EXPECT_GE(volume_rows, static_cast<std::size_t>(a.result.sim_duration_s / 0.1));
+  EXPECT_EQ(csvRows(out_a / "iterations.csv", 9), a.result.iterations);
+  EXPECT_EQ(csvRows(out_a / "trajectory.csv", 11), a.result.poses.size());
+  const YAML::Node s = YAML::LoadFile((out_a / "summary.json").string());  // JSON is YAML
+  EXPECT_EQ(s["scene"].as<std::string>(), "small_room");
+  EXPECT_EQ(s["planner"].as<std::string>(), "splat");
+  EXPECT_EQ(s["seed"].as<int>(), 1);
+  EXPECT_TRUE(s["deterministic"].as<bool>());
+  EXPECT_NEAR(s["coverage"].as<double>(), a.result.coverage, 1e-8);
+  EXPECT_EQ(s["collisions"].as<int>(), 0);
+  EXPECT_FALSE(s["wall_time_s"]);  // wall clock only in timing.json for deterministic runs
+  const YAML::Node t = YAML::LoadFile((out_a / "timing.json").string());
+  EXPECT_GT(t["real_time_factor"].as<double>(), 0.0);
+  const OccupancyMap m = loadMap((out_a / "map.vxm").string());
+  EXPECT_NEAR(m.exploredVolume_m3(), a.result.explored_m3, 1e-6);
+  for (const fs::path& p : {out_a, out_b, out_c}) fs::remove_all(p);
+}
+
+TEST(ExplorationRunConfig, OutOfRangeSettingsNameTheFieldAndTheRange) {
+  auto error = [](auto edit) {
+    ExplorationRunConfig c;
+    edit(c);
+    try {
+      c.validate();
+    } catch (const InvalidArgument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error([](ExplorationRunConfig& c) { c.time_budget_s = -5; }).find("time_budget_s"), std::string::npos);
+  EXPECT_NE(error([](ExplorationRunConfig& c) { c.odometry_rate_hz = 30; }).find("not a whole number"),
+            std::string::npos);
+  EXPECT_NE(error([](ExplorationRunConfig& c) { c.render_threads = 0; }).find("allowed: [1, 256]"), std::string::npos);
+  EXPECT_NE(error([](ExplorationRunConfig& c) { c.dynamics_rate_hz = 100; }).find("dynamics_rate_hz"),
+            std::string::npos);
+  EXPECT_EQ(error([](ExplorationRunConfig&) {}), "");
+}
+
+TEST(ExplorationRunConfig, YamlOverridesAndErrorsNameFileLineAndKey) {
+  const fs::path dir = tempDir("yaml");
+  fs::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  const ExplorationRunConfig c = loadRunConfig(
+      write("ok.yaml", "seed: 7\ndepth_rate_hz: 10\nodometry_noise: false\nplanner_params:\n  n_uniform: 5\n"));
+  EXPECT_EQ(c.seed, 7u);
+  EXPECT_EQ(c.depth_rate_hz, 10.0);
+  EXPECT_FALSE(c.odometry_noise);
+  EXPECT_EQ(c.planner_params.at("n_uniform"), "5");
+  auto message = [&](const std::string& text) {
+    try {
+      loadRunConfig(write("bad.yaml", text));
+    } catch (const FormatError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("seed: 1\ndepth_rat_hz: 10\n").find("bad.yaml:2: unknown key 'depth_rat_hz'"), std::string::npos);
+  EXPECT_NE(message("depth_noise: maybe\n").find("depth_noise must be true or false"), std::string::npos);
+  EXPECT_NE(message("seed: [1, 2\n").find("YAML syntax error"), std::string::npos);
+  EXPECT_NE(message("depth_rate_hz: 33\n").find("not a whole number"), std::string::npos);
+  EXPECT_NE(message("render_threads: 0\n").find("render_threads"), std::string::npos);
+  fs::remove_all(dir);
+}
