@@ -14,15 +14,12 @@ add_executable(bench_lattice bench_lattice.cpp)
 target_link_libraries(bench_lattice PRIVATE voxplore::core voxplore::lattice voxplore::sim)
 voxplore_set_warnings(bench_lattice)
 
-add_executable(bench_sim_dynamics bench_sim_dynamics.cpp)
-target_link_libraries(bench_sim_dynamics PRIVATE voxplore::core voxplore::control voxplore::sim)
-voxplore_set_warnings(bench_sim_dynamics)
 
 add_executable(bench_planner bench_planner.cpp)
 target_link_libraries(bench_planner PRIVATE voxplore::planning voxplore::sim)
 voxplore_set_warnings(bench_planner)
 
 find_package(embree 3 REQUIRED)
-add_executable(bench_sim_camera bench_sim_camera.cpp)
-target_link_libraries(bench_sim_camera PRIVATE voxplore::core voxplore::sim embree)
-voxplore_set_warnings(bench_sim_camera)
+add_executable(bench_sim bench_sim.cpp)
+target_link_libraries(bench_sim PRIVATE voxplore::core voxplore::control voxplore::sim embree)
+voxplore_set_warnings(bench_sim)

@@ -511,7 +511,7 @@ struct ExplorationRun::Impl {
       }
       if (k % edf_every == 0) edf.update(map);
       if (k % vol_every == 0)
-        result.volume.push_back({static_cast<double>(k) * dt, map.exploredVolume_m3(), result.distance_flown_m});
+        result.volume.push_back({static_cast<double>(k) * dt, map.exploredVolume_m3(), observedM3(), result.distance_flown_m});
 
       if (k >= k_end) {
         if (result.end_reason.empty()) result.end_reason = "time budget";
@@ -549,7 +549,7 @@ struct ExplorationRun::Impl {
 
     const double t_end = static_cast<double>(k) * dt;
     if (result.volume.empty() || result.volume.back().t_s < t_end)
-      result.volume.push_back({t_end, map.exploredVolume_m3(), result.distance_flown_m});
+      result.volume.push_back({t_end, map.exploredVolume_m3(), observedM3(), result.distance_flown_m});
     result.sim_duration_s = t_end;
     result.explored_m3 = map.exploredVolume_m3();
     result.observed_m3 = observedM3();
@@ -850,10 +850,10 @@ void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, con
   {
     const fs::path p = dir / "volume.csv";
     std::ofstream f = openOut(p);
-    f << "t_s,explored_m3,distance_flown_m\n";
+    f << "t_s,explored_m3,observed_m3,distance_flown_m\n";
     char line[128];
     for (const VolumeSample& v : r.volume) {
-      std::snprintf(line, sizeof line, "%.3f,%.6f,%.4f\n", v.t_s, v.explored_m3, v.distance_flown_m);
+      std::snprintf(line, sizeof line, "%.3f,%.6f,%.6f,%.4f\n", v.t_s, v.explored_m3, v.observed_m3, v.distance_flown_m);
       f << line;
     }
     closeOut(f, p);

@@ -89,7 +89,8 @@ struct ObservableVolume {
 /// One explored-volume sample (volume.csv).
 struct VolumeSample {
   double t_s = 0.0;
-  double explored_m3 = 0.0;
+  double explored_m3 = 0.0;       ///< known volume of the map
+  double observed_m3 = 0.0;       ///< known and observable (coverage × observable volume)
   double distance_flown_m = 0.0;
 };
 

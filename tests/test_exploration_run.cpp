@@ -180,7 +180,7 @@ TEST(ExplorationRun, ShortDeterministicRunReplaysExploresTheRoomAndWritesItsOutp
   for (const char* f : {"volume.csv", "iterations.csv", "trajectory.csv", "summary.json", "timing.json", "map.vxm",
                         "occupied.ply"})
     EXPECT_TRUE(fs::exists(out_a / f)) << f;
-  const std::size_t volume_rows = csvRows(out_a / "volume.csv", 3);
+  const std::size_t volume_rows = csvRows(out_a / "volume.csv", 4);
   EXPECT_GE(volume_rows, static_cast<std::size_t>(a.result.sim_duration_s / 0.1));
   EXPECT_EQ(csvRows(out_a / "iterations.csv", 9), a.result.iterations);
   EXPECT_EQ(csvRows(out_a / "trajectory.csv", 11), a.result.poses.size());

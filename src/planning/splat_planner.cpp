@@ -67,13 +67,14 @@ SplatPlannerConfig SplatPlannerConfig::fromParams(const PlannerParams& params) {
     else if (key == "rrt_max_iterations") c.paths.max_iterations = static_cast<int>(parseCount(key, value));
     else if (key == "rrt_goal_elevation_max_rad") c.paths.goal_elevation_max_rad = parseNumber(key, value);
     else if (key == "panorama_step_deg") c.panorama_step_rad = parseNumber(key, value) * kPi / 180.0;
+    else if (key == "waypoint_panorama_step_deg") c.waypoint_panorama_step_rad = parseNumber(key, value) * kPi / 180.0;
     else if (key == "retry_budget_factor") c.retry_budget_factor = parseNumber(key, value);
     else if (key == "rrt_start_recovery_m") c.paths.start_recovery_radius_m = parseNumber(key, value);
     else
       throw InvalidArgument("splat planner: unknown setting '" + key +
                             "'; known: lambda_m, reach_lambdas, sample_cell_m, r_thresh_m, max_candidates, n_scores, "
                             "n_uniform, rrt_budget_s, rrt_range_m, rrt_max_iterations, rrt_goal_elevation_max_rad, "
-                            "panorama_step_deg, retry_budget_factor, rrt_start_recovery_m");
+                            "panorama_step_deg, waypoint_panorama_step_deg, retry_budget_factor, rrt_start_recovery_m");
   }
   c.validate();
   return c;
@@ -85,6 +86,9 @@ void SplatPlannerConfig::validate() const {
   paths.validate();
   if (!(panorama_step_rad >= 1e-3 && panorama_step_rad <= 0.5))
     throw InvalidArgument("splat planner: panorama step " + std::to_string(panorama_step_rad) +
+                          " rad is out of range; allowed: [0.001, 0.5] rad");
+  if (!(waypoint_panorama_step_rad >= 1e-3 && waypoint_panorama_step_rad <= 0.5))
+    throw InvalidArgument("splat planner: waypoint panorama step " + std::to_string(waypoint_panorama_step_rad) +
                           " rad is out of range; allowed: [0.001, 0.5] rad");
   if (!(retry_budget_factor >= 1.0 && retry_budget_factor <= 100.0))
     throw InvalidArgument("splat planner: retry_budget_factor = " + std::to_string(retry_budget_factor) +
@@ -171,6 +175,8 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   vg.fov_h_rad = ctx.camera.fov_h_rad;
   vg.fov_v_rad = ctx.camera.fov_v_rad;
   vg.d_max_m = ctx.camera.d_max_m;
+  ViewGainConfig vg_waypoint = vg;
+  vg_waypoint.step_rad = config_.waypoint_panorama_step_rad;
 
   struct Candidate {
     std::vector<Vec3> path;
@@ -243,7 +249,7 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   result.yaw_rad.resize(best.path.size());
   result.yaw_rad.front() = ctx.yaw_rad;
   for (std::size_t i = 1; i + 1 < best.path.size(); ++i)
-    result.yaw_rad[i] = computeViewGain(map, best.path[i], vg).best_yaw_rad;
+    result.yaw_rad[i] = computeViewGain(map, best.path[i], vg_waypoint).best_yaw_rad;
   if (best.path.size() > 1) result.yaw_rad.back() = best.view.best_yaw_rad;
   // 4. The trajectory. Each waypoint's yaw is limited to the turn its segment allows at half
   // the yaw-rate limit over the segment's trapezoidal time: a large turn on a short segment

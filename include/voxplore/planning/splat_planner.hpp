@@ -19,14 +19,18 @@ struct SplatPlannerConfig {
   GoalExtractorConfig goals;
   RrtStarConfig paths;
   double panorama_step_rad = 0.017453292519943295;  ///< 1° (thesis §2.5.5)
+  /// Panorama step at intermediate waypoints, where only a heading is wanted (its yaw is
+  /// then limited by the segment's time anyway): 3°, a ninth of the rays.
+  double waypoint_panorama_step_rad = 0.05235987755982988;
   /// Budget multiplier of the second RRT* round when no goal yields unknown volume.
   double retry_budget_factor = 4.0;
   MinSnapOptions trajectory;
 
   /// Settings from key → value text: lambda_m, reach_lambdas, sample_cell_m, r_thresh_m,
   /// max_candidates, n_scores, n_uniform, rrt_budget_s, rrt_range_m, rrt_max_iterations,
-  /// rrt_goal_elevation_max_rad, panorama_step_deg, retry_budget_factor, rrt_start_recovery_m. Throws
-  /// InvalidArgument naming an unknown key or a bad value.
+  /// rrt_goal_elevation_max_rad, panorama_step_deg, waypoint_panorama_step_deg,
+  /// retry_budget_factor, rrt_start_recovery_m. Throws InvalidArgument naming an unknown key
+  /// or a bad value.
   static SplatPlannerConfig fromParams(const PlannerParams& params);
   void validate() const;
 };
