@@ -180,41 +180,47 @@ void MinSnapTrajectory::solve() {
   const Constants& C = constants();
   const int W = static_cast<int>(knots_.size());
   const int S = W - 1;
-  const int nv = kK * W;
-  // Cost Σ_s ∫ (p''''(t))² dt as a quadratic form in all knot derivatives (t-domain): each
-  // segment contributes T^-7 · S M S with S = diag(T^k) (Richter et al. 2016, §3.2).
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nv, nv);
+  // Cost of the snap integral over every segment as a quadratic form in the knot derivatives
+  // (t-domain): segment s contributes T^-7 · S M S with S = diag(T^k) over [d_s, d_{s+1}]
+  // (Richter et al. 2016, §3.2). Fixed: every position (and yaw), and all higher derivatives at
+  // both ends (rest to rest, so zero). Free: derivatives 1..4 of the interior knots,
+  // d_P = -H_PP⁻¹ H_PF d_F (Richter et al. 2016, eq. 31). H_PP is block tridiagonal (4 × 4
+  // blocks: a segment couples only its two knots), so it is solved by block elimination in
+  // O(W) rather than densely.
+  std::vector<Mat10> Hs(S);
   for (int s = 0; s < S; ++s) {
     const double T = times_[s];
     Eigen::Matrix<double, kN, 1> sd;
     for (int k = 0; k < kK; ++k) sd(k) = sd(kK + k) = std::pow(T, k);
-    const Mat10 Hs = std::pow(T, -7.0) * sd.asDiagonal() * C.M * sd.asDiagonal();
-    H.block(kK * s, kK * s, kN, kN) += Hs;
+    Hs[s] = std::pow(T, -7.0) * sd.asDiagonal() * C.M * sd.asDiagonal();
   }
-  // Fixed: every position (and yaw), and all higher derivatives at both ends (rest to rest).
-  std::vector<int> fixed, free;
-  for (int i = 0; i < W; ++i)
-    for (int k = 0; k < kK; ++k) {
-      const bool is_fixed = k == 0 || i == 0 || i == W - 1;
-      (is_fixed ? fixed : free).push_back(kK * i + k);
+  using Mat4 = Eigen::Matrix4d;  // rows: derivatives 1..4 of a knot; columns (for values): x, y, z, yaw
+  auto value = [&](int i) { return Eigen::RowVector4d(knots_[i].x(), knots_[i].y(), knots_[i].z(), knot_yaws_[i]); };
+  // D[i] rows 0..4: derivatives 0..4 of knot i; columns x, y, z, yaw.
+  std::vector<Eigen::Matrix<double, kK, 4>> D(W, Eigen::Matrix<double, kK, 4>::Zero());
+  for (int i = 0; i < W; ++i) D[i].row(0) = value(i);
+  const int B = W - 2;  // interior knots: one block each
+  if (B > 0) {
+    std::vector<Mat4> Cp(B);  // C'_b = M_b⁻¹ A_{b,b+1}
+    std::vector<Mat4> dp(B);  // d'_b
+    for (int b = 0; b < B; ++b) {
+      const int i = b + 1;         // the knot
+      const Mat10& L = Hs[i - 1];  // segment ending at the knot (its rows 5..9)
+      const Mat10& R = Hs[i];      // segment starting at it (its rows 0..4)
+      Mat4 A = L.block<4, 4>(kK + 1, kK + 1) + R.block<4, 4>(1, 1);
+      Mat4 r = -(L.block<4, 1>(kK + 1, 0) * value(i - 1) + L.block<4, 1>(kK + 1, kK) * value(i) +
+                 R.block<4, 1>(1, 0) * value(i) + R.block<4, 1>(1, kK) * value(i + 1));
+      if (b > 0) {
+        const Mat4 A_prev = L.block<4, 4>(kK + 1, 1);  // knot i (rows) against knot i - 1
+        A -= A_prev * Cp[b - 1];
+        r -= A_prev * dp[b - 1];
+      }
+      const Eigen::LDLT<Mat4> f(A);
+      if (b + 1 < B) Cp[b] = f.solve(Mat4(R.block<4, 4>(1, kK + 1)));  // knot i against knot i + 1
+      dp[b] = f.solve(r);
     }
-  Eigen::MatrixXd DF(fixed.size(), 4);
-  for (std::size_t f = 0; f < fixed.size(); ++f) {
-    const int i = fixed[f] / kK, k = fixed[f] % kK;
-    for (int a = 0; a < 3; ++a) DF(f, a) = k == 0 ? knots_[i][a] : 0.0;
-    DF(f, 3) = k == 0 ? knot_yaws_[i] : 0.0;
-  }
-  Eigen::MatrixXd D(nv, 4);
-  for (std::size_t f = 0; f < fixed.size(); ++f) D.row(fixed[f]) = DF.row(f);
-  if (!free.empty()) {
-    Eigen::MatrixXd HPP(free.size(), free.size()), HPF(free.size(), fixed.size());
-    for (std::size_t r = 0; r < free.size(); ++r) {
-      for (std::size_t c = 0; c < free.size(); ++c) HPP(r, c) = H(free[r], free[c]);
-      for (std::size_t c = 0; c < fixed.size(); ++c) HPF(r, c) = H(free[r], fixed[c]);
-    }
-    // Optimal free derivatives: d_P = -H_PP⁻¹ H_PF d_F (Richter et al. 2016, eq. 31).
-    const Eigen::MatrixXd DP = HPP.ldlt().solve(-HPF * DF);
-    for (std::size_t p = 0; p < free.size(); ++p) D.row(free[p]) = DP.row(p);
+    for (int b = B - 1; b >= 0; --b)
+      D[b + 1].bottomRows<4>() = b + 1 < B ? Mat4(dp[b] - Cp[b] * D[b + 2].bottomRows<4>()) : dp[b];
   }
   coef_.assign(S, {});
   start_times_.assign(S, 0.0);
@@ -227,8 +233,8 @@ void MinSnapTrajectory::solve() {
       Eigen::Matrix<double, kN, 1> d;
       for (int k = 0; k < kK; ++k) {
         const double tk = std::pow(T, k);  // t-domain derivative → τ-domain
-        d(k) = D(kK * s + k, a) * tk;
-        d(kK + k) = D(kK * (s + 1) + k, a) * tk;
+        d(k) = D[s](k, a) * tk;
+        d(kK + k) = D[s + 1](k, a) * tk;
       }
       const Eigen::Matrix<double, kN, 1> c = C.A_inv * d;
       for (int n = 0; n < kN; ++n) coef_[s][a][n] = c(n);
@@ -285,22 +291,25 @@ MinSnapTrajectory MinSnapTrajectory::plan(const std::vector<Vec3>& waypoints, co
     return std::max({tr.segmentMax(s, 0) / limits.v_max, std::sqrt(tr.segmentMax(s, 1) / limits.a_max),
                      tr.segmentMax(s, 2) / limits.yaw_rate_max});
   };
+  std::vector<double> ratios(S);
+  bool ratios_current = false;  // ratios[] belong to tr
   for (int it = 0; it < options.time_iterations; ++it) {
     bool changed = false;
     for (std::size_t s = 0; s < S; ++s) {
-      const double r = ratio(s);
+      const double r = ratios[s] = ratio(s);
       if (r > 1.0 || r < 0.95) {
         T[s] *= std::clamp(r, 0.8, 1.25);
         changed = true;
       }
     }
+    ratios_current = !changed;
     if (!changed) break;
     tr = withTimes(knots, knot_yaws, T);
   }
   // Uniform scaling by the worst ratio makes every limit hold exactly: with rest-to-rest ends,
   // the minimum-snap solution for times α·T is the same path with v/α, a/α², ψ̇/α.
   double worst = 0.0;
-  for (std::size_t s = 0; s < S; ++s) worst = std::max(worst, ratio(s));
+  for (std::size_t s = 0; s < S; ++s) worst = std::max(worst, ratios_current ? ratios[s] : ratio(s));
   if (worst > 1.0) {
     for (double& t : T) t *= worst * (1.0 + 1e-9);
     tr = withTimes(knots, knot_yaws, T);
