@@ -18,6 +18,8 @@ add_library(voxplore_sim
   scene_checks.cpp
   scene_generators.cpp
   exploration_run.cpp
+  reconstruction.cpp
+  recon_metrics.cpp
 )
 add_library(voxplore::sim ALIAS voxplore_sim)
 target_include_directories(voxplore_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

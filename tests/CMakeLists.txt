@@ -56,6 +56,9 @@ target_link_libraries(test_rrt_star_paths PRIVATE voxplore::planning)
 voxplore_add_test(test_splat_planner)
 target_link_libraries(test_splat_planner PRIVATE voxplore::planning)
 
+# Reconstruction and its metrics.
+voxplore_add_test(test_reconstruction)
+
 # Closed-loop SITL run.
 voxplore_add_test(test_exploration_run)
 target_link_libraries(test_exploration_run PRIVATE yaml-cpp)

@@ -1,0 +1,188 @@
+// Reconstruction TSDF, marching-tetrahedra surface and the FLYBO reconstruction metrics.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "sim/box_world.hpp"
+#include "sim/recon_metrics.hpp"
+#include "sim/reconstruction.hpp"
+#include "sim/sensor_noise.hpp"
+#include "voxplore/core/error.hpp"
+
+using namespace voxplore;
+using namespace voxplore::sim;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// Points every `step` metres on the rectangle p0 + [0, 1]·e1 + [0, 1]·e2.
+std::vector<Vec3> gridOnRectangle(const Vec3& p0, const Vec3& e1, const Vec3& e2, double step) {
+  std::vector<Vec3> pts;
+  const int n1 = static_cast<int>(std::round(e1.norm() / step)), n2 = static_cast<int>(std::round(e2.norm() / step));
+  for (int i = 0; i <= n1; ++i)
+    for (int j = 0; j <= n2; ++j) pts.push_back(p0 + e1 * (double(i) / n1) + e2 * (double(j) / n2));
+  return pts;
+}
+
+/// The plane x = 0, 4 m × 2 m, as a mesh.
+TriangleMesh planeMesh() {
+  TriangleMesh m;
+  m.addQuad(Vec3(0, -2, 0), Vec3(0, 4, 0), Vec3(0, 0, 2));
+  return m;
+}
+
+std::vector<Vec3> planePoints(double step) { return gridOnRectangle(Vec3(0, -2, 0), Vec3(0, 4, 0), Vec3(0, 0, 2), step); }
+
+}  // namespace
+
+// --- metrics -------------------------------------------------------------------------------
+
+TEST(ReconMetrics, DownsampleTakesTheMeanPerCell) {
+  const std::vector<Vec3> pts = {Vec3(0.001, 0.001, 0.001), Vec3(0.011, 0.003, 0.019), Vec3(0.025, 0.0, 0.0),
+                                 Vec3(std::nan(""), 0, 0)};
+  const std::vector<Vec3> d = downsampleMean(pts, 0.02);
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_TRUE(d[0].isApprox(Vec3(0.006, 0.002, 0.010)));
+  EXPECT_TRUE(d[1].isApprox(Vec3(0.025, 0.0, 0.0)));
+  EXPECT_THROW(downsampleMean(pts, 0.0), InvalidArgument);
+}
+
+TEST(ReconMetrics, GroundTruthAgainstItselfIsPerfect) {
+  const std::vector<Vec3> gt = planePoints(0.005);
+  const ReconstructionScore s = scoreReconstruction(gt, gt, planeMesh());
+  EXPECT_EQ(s.recall, 1.0);
+  EXPECT_EQ(s.precision, 1.0);
+  EXPECT_EQ(s.fscore, 1.0);
+  EXPECT_NEAR(s.rmse_m, 0.0, 1e-7);
+  EXPECT_GT(s.ground_truth_points, 19000u);  // 200 × 100 cells of 2 cm
+}
+
+TEST(ReconMetrics, GroundTruthShiftedFiveCentimetresIsNotRecalledAtFour) {
+  const std::vector<Vec3> gt = planePoints(0.005);
+  std::vector<Vec3> shifted = gt;
+  for (Vec3& p : shifted) p.x() += 0.05;  // along the plane's normal
+  const ReconstructionScore s = scoreReconstruction(shifted, gt, planeMesh());
+  EXPECT_EQ(s.recall, 0.0);
+  EXPECT_EQ(s.precision, 0.0);
+  EXPECT_EQ(s.fscore, 0.0);
+  EXPECT_NEAR(s.rmse_m, 0.05, 1e-6);
+  // At 6 cm everything matches again.
+  EXPECT_EQ(fractionMatched(downsampleMean(gt, 0.02), downsampleMean(shifted, 0.02), 0.06), 1.0);
+}
+
+TEST(ReconMetrics, HalfOfTheGroundTruthHasHalfTheRecallAndFullPrecision) {
+  const std::vector<Vec3> gt = planePoints(0.005);
+  std::vector<Vec3> half;
+  for (const Vec3& p : gt)
+    if (p.y() < 0.0) half.push_back(p);
+  const ReconstructionScore s = scoreReconstruction(half, gt, planeMesh());
+  EXPECT_NEAR(s.recall, 0.5, 0.02);
+  EXPECT_EQ(s.precision, 1.0);
+  EXPECT_NEAR(s.fscore, 2 * s.recall / (1 + s.recall), 1e-12);
+}
+
+TEST(ReconMetrics, RmseOfPointsWithOneCentimetreNoiseIsOneCentimetre) {
+  std::mt19937_64 rng(5);
+  std::vector<Vec3> noisy;
+  for (const Vec3& p : planePoints(0.01)) noisy.push_back(p + 0.01 * Vec3(standardNormal(rng), 0.3 * standardNormal(rng), 0.3 * standardNormal(rng)));
+  // Only the normal component counts (the others slide along the plane): N(0, 1 cm).
+  const double rmse = rmseToMesh(noisy, planeMesh());
+  EXPECT_NEAR(rmse, 0.01, 0.001);
+  // A point far from every triangle still gets its exact distance.
+  EXPECT_NEAR(rmseToMesh({Vec3(7.0, 0.0, 1.0)}, planeMesh()), 7.0, 1e-9);
+  EXPECT_THROW(rmseToMesh({Vec3::Zero()}, TriangleMesh{}), Error);
+}
+
+// --- surface extraction ----------------------------------------------------------------------
+
+TEST(Reconstruction, MarchingTetrahedraOfASphereHaveItsAreaAndVolumeWithinOnePercent) {
+  ReconstructionConfig cfg;
+  ReconstructionTsdf tsdf(cfg);
+  const double R = 0.5, h = cfg.voxel_m;
+  const Vec3 c(0.013, -0.021, 0.007);  // off the voxel lattice
+  const int n = static_cast<int>(std::ceil((R + cfg.truncation_m) / h)) + 1;
+  for (int z = -n; z <= n; ++z)
+    for (int y = -n; y <= n; ++y)
+      for (int x = -n; x <= n; ++x) {
+        const Vec3 p = (Vec3(x, y, z) + Vec3::Constant(0.5)) * h;
+        const double d = (p - c).norm() - R;
+        if (std::abs(d) <= cfg.truncation_m) tsdf.setVoxel(Index3(x, y, z), static_cast<float>(d), 1.0f);
+      }
+  const TriangleMesh mesh = tsdf.extractMesh();
+  ASSERT_GT(mesh.numTriangles(), 1000u);
+  EXPECT_NO_THROW(mesh.validate());
+  const double area = meshArea(mesh), volume = meshVolume(mesh);
+  std::printf("sphere R = %.2f m at %.0f mm voxels: area error %.3f %%, volume error %.3f %%, %zu triangles\n", R,
+              h * 1e3, 100 * (area / (4 * kPi * R * R) - 1), 100 * (volume / (4.0 / 3.0 * kPi * R * R * R) - 1),
+              mesh.numTriangles());
+  EXPECT_NEAR(area / (4 * kPi * R * R), 1.0, 0.01);
+  EXPECT_NEAR(volume / (4.0 / 3.0 * kPi * R * R * R), 1.0, 0.01);  // > 0: normals point out
+  // Surface points lie on the sphere within the interpolation error.
+  for (const Vec3& p : tsdf.surfacePoints()) ASSERT_NEAR((p - c).norm(), R, 0.2 * h);
+}
+
+// --- integration -------------------------------------------------------------------------------
+
+namespace {
+
+struct WallView {
+  BoxWorld world{Aabb{Vec3(-3, -3, 0), Vec3(3, 3, 2.5)}};
+  PinholeCamera camera{CameraConfig::flybo()};
+  /// 1.5 m from the x = 3 wall, looking at it, slightly turned per frame k.
+  Transform pose(int k) const { return cameraPose(Vec3(1.5, 0.02 * k, 1.25), 0.01 * k, -0.05); }
+};
+
+}  // namespace
+
+TEST(Reconstruction, NoiseFreeFramesOfAWallGiveAMillimetreSurface) {
+  const WallView view;
+  ReconstructionTsdf tsdf;
+  for (int k = 0; k < 8; ++k) tsdf.integrate(view.world.render(view.camera, view.pose(k)), view.camera, view.pose(k));
+  const std::vector<Vec3> pts = tsdf.surfacePoints();
+  ASSERT_GT(pts.size(), 5000u);  // about one per 3 cm voxel column of the 6.7 m² of wall in view
+  const double rmse = rmseToMesh(pts, view.world.toMesh());
+  std::printf("noise-free wall: %zu surface points, RMSE %.2f mm, %zu blocks\n", pts.size(), rmse * 1e3, tsdf.numBlocks());
+  EXPECT_LT(rmse, 0.003);
+}
+
+TEST(Reconstruction, NoisyRepeatedCloseViewScoresAnFScoreOfAtLeastPointNine) {
+  const WallView view;
+  DepthNoiseConfig nc;  // thesis §3.4.2: jitter 0.5 px, axial 0.0024 z²
+  DepthNoise noise(nc, 3);
+  ReconstructionTsdf tsdf;
+  for (int k = 0; k < 20; ++k) {
+    const Transform T = view.pose(0);
+    tsdf.integrate(noise.apply(view.world.render(view.camera, T)), view.camera, T);
+  }
+  // Ground truth: what this view sees, noise free, every pixel back-projected.
+  const DepthImage ideal = view.world.render(view.camera, view.pose(0));
+  std::vector<Vec3> gt;
+  for (int v = 0; v < ideal.height(); ++v)
+    for (int u = 0; u < ideal.width(); ++u)
+      if (ideal.at(u, v) > 0.0f) gt.push_back(view.pose(0) * view.camera.backProject(u, v, ideal.at(u, v)));
+  const ReconstructionScore s = scoreReconstruction(tsdf.surfacePoints(), gt, view.world.toMesh());
+  std::printf("noisy wall: P %.3f R %.3f F %.3f RMSE %.2f mm (%zu / %zu points)\n", s.precision, s.recall, s.fscore,
+              s.rmse_m * 1e3, s.reconstructed_points, s.ground_truth_points);
+  EXPECT_GE(s.fscore, 0.9);
+}
+
+TEST(Reconstruction, BadInputIsRefused) {
+  ReconstructionConfig bad;
+  bad.voxel_m = 0.0;
+  EXPECT_THROW(ReconstructionTsdf{bad}, InvalidArgument);
+  ReconstructionTsdf tsdf;
+  const PinholeCamera cam(CameraConfig::flybo());
+  EXPECT_THROW(tsdf.integrate(DepthImage(10, 10), cam, Transform::Identity()), InvalidArgument);
+  Transform skew = Transform::Identity();
+  skew.linear()(0, 1) = 0.5;
+  EXPECT_THROW(tsdf.integrate(DepthImage(cam.width(), cam.height()), cam, skew), InvalidArgument);
+  EXPECT_THROW(tsdf.setVoxel(Index3(0, 0, 0), std::nanf(""), 1.0f), InvalidArgument);
+  // NaN and negative readings add nothing.
+  DepthImage junk(cam.width(), cam.height(), std::nanf(""));
+  junk.at(5, 5) = -1.0f;
+  tsdf.integrate(junk, cam, Transform::Identity());
+  EXPECT_EQ(tsdf.numBlocks(), 0u);
+}
