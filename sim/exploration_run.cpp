@@ -80,16 +80,27 @@ void ExplorationRunConfig::validate() const {
   requireRange("depth_rate_hz", depth_rate_hz, 0.1, 200.0);
   requireRange("edf_period_s", edf_period_s, 1e-3, 60.0);
   requireRange("volume_period_s", volume_period_s, 1e-3, 60.0);
-  requireRange("planning_margin_m", planning_margin_m, 0.0, 1.0);
+  requireRange("planning_margin_voxels", planning_margin_voxels, 0.0, 5.0);
+  requireRange("tracking_margin_m", tracking_margin_m, 0.0, 0.5);
   requireRange("edf_clip_m", edf_clip_m, 0.05, 10.0);
   requireRange("planner_time_budget_s", planner_time_budget_s, 1e-3, 60.0);
   requireRange("render_threads", render_threads, 1, 256);
   requireRange("max_failed_iterations", max_failed_iterations, 1, 1000);
+  requireRange("reconstruction_rate_hz", reconstruction_rate_hz, 0.1, depth_rate_hz);
+  requireRange("recall_period_s", recall_period_s, 0.1, 1e6);
+  reconstruction_tsdf.validate();
+  if (reconstruction) {
+    const double ratio = depth_rate_hz / reconstruction_rate_hz;
+    if (std::abs(ratio - std::round(ratio)) > 1e-9)
+      throw InvalidArgument("run config: reconstruction_rate_hz = " + std::to_string(reconstruction_rate_hz) +
+                            " must divide depth_rate_hz = " + std::to_string(depth_rate_hz));
+  }
   const double step = 1.0 / dynamics_rate_hz;
   stepsPer("odometry_rate_hz", 1.0 / odometry_rate_hz, step);
   stepsPer("depth_rate_hz", 1.0 / depth_rate_hz, step);
   stepsPer("edf_period_s", edf_period_s, step);
   stepsPer("volume_period_s", volume_period_s, step);
+  stepsPer("recall_period_s", recall_period_s, step);
 }
 
 ExplorationRunConfig loadRunConfig(const std::string& yaml_path, const ExplorationRunConfig& base) {
@@ -135,11 +146,15 @@ ExplorationRunConfig loadRunConfig(const std::string& yaml_path, const Explorati
     else if (key == "depth_noise") as(&c.depth_noise, "true or false");
     else if (key == "odometry_noise") as(&c.odometry_noise, "true or false");
     else if (key == "control_on_odometry") as(&c.control_on_odometry, "true or false");
-    else if (key == "planning_margin_m") as(&c.planning_margin_m, "a number (metres)");
+    else if (key == "planning_margin_voxels") as(&c.planning_margin_voxels, "a number (voxels)");
+    else if (key == "tracking_margin_m") as(&c.tracking_margin_m, "a number (metres)");
     else if (key == "edf_clip_m") as(&c.edf_clip_m, "a number (metres)");
     else if (key == "planner_time_budget_s") as(&c.planner_time_budget_s, "a number (seconds)");
     else if (key == "render_threads") as(&c.render_threads, "an integer");
     else if (key == "max_failed_iterations") as(&c.max_failed_iterations, "an integer");
+    else if (key == "reconstruction") as(&c.reconstruction, "true or false");
+    else if (key == "reconstruction_rate_hz") as(&c.reconstruction_rate_hz, "a number (Hz)");
+    else if (key == "recall_period_s") as(&c.recall_period_s, "a number (seconds)");
     else if (key == "planner_params") {
       if (!v.IsMap()) throw FormatError(where(v) + ": planner_params must be a map of planner settings");
       for (const auto& p : v) {
@@ -152,8 +167,8 @@ ExplorationRunConfig loadRunConfig(const std::string& yaml_path, const Explorati
                         "'; allowed: seed, time_budget_s, planner, planner_params, deterministic, "
                         "modelled_planning_time_s, deterministic_rrt_iterations, dynamics_rate_hz, odometry_rate_hz, "
                         "depth_rate_hz, edf_period_s, volume_period_s, depth_noise, odometry_noise, "
-                        "control_on_odometry, planning_margin_m, edf_clip_m, planner_time_budget_s, render_threads, "
-                        "max_failed_iterations");
+                        "control_on_odometry, planning_margin_voxels, tracking_margin_m, edf_clip_m, planner_time_budget_s, render_threads, "
+                        "max_failed_iterations, reconstruction, reconstruction_rate_hz, recall_period_s");
     }
   }
   try {
@@ -173,6 +188,10 @@ struct ExplorationRun::Impl {
   Scene scene;
   ExplorationRunConfig cfg;
   const ObservableVolume& observable;
+  const GroundTruth* ground_truth = nullptr;
+  std::unique_ptr<PointIndex> ground_truth_index;  ///< at ε = 2τ = 4 cm
+  TriangleMesh scene_mesh;
+  ReconstructionTsdf recon;
   double observable_m3 = 0.0;
   PinholeCamera camera;
   Transform T_BC = Transform::Identity();
@@ -202,10 +221,14 @@ struct ExplorationRun::Impl {
   Vec3 spawn_W = Vec3::Zero();
   std::int64_t final_hover_end_k = 0;
 
-  Impl(const Scene& s, const TriangleMesh& mesh, const ExplorationRunConfig& c, const ObservableVolume& obs)
+  Impl(const Scene& s, const TriangleMesh& mesh, const ExplorationRunConfig& c, const ObservableVolume& obs,
+       const GroundTruth* gt)
       : scene(s),
         cfg(c),
         observable(obs),
+        ground_truth(gt),
+        scene_mesh(mesh),
+        recon(c.reconstruction_tsdf),
         observable_m3(obs.total_m3),
         camera(s.cameraConfig()),
         map(mapConfigOf(s)),
@@ -226,6 +249,16 @@ struct ExplorationRun::Impl {
     if (observable.dims[0] != map.dims().x() || observable.dims[1] != map.dims().y() ||
         observable.dims[2] != map.dims().z() || observable.mask.size() != map.numVoxels())
       throw InvalidArgument("observable volume of scene '" + scene.name + "' is on another grid than its map");
+  }
+
+  /// Recall of the reconstruction now against the ground truth (eq. 3.5–3.6 at ε = 2τ).
+  RecallSample recallNow(double t_s) const {
+    RecallSample r;
+    r.t_s = t_s;
+    const std::vector<Vec3> m = downsampleMean(recon.surfacePoints(), 0.02);
+    r.reconstructed_points = m.size();
+    r.recall = recallOf(*ground_truth_index, m);
+    return r;
   }
 
   /// Known voxels of the map that are observable, m³.
@@ -356,7 +389,7 @@ struct ExplorationRun::Impl {
     ctx.p_W = T_WB_est.translation();
     ctx.yaw_rad = yawOf(T_WB_est.linear());
     ctx.limits = limits();
-    ctx.collision_radius_m = scene.collision_radius_m + cfg.planning_margin_m;
+    ctx.collision_radius_m = scene.collision_radius_m + cfg.planningMargin(map.resolution());
     ctx.camera = scene.cameraConfig();
     ctx.seed = subSeed(cfg.seed, 1000 + iteration);
     ctx.time_budget_s = cfg.planner_time_budget_s;
@@ -471,6 +504,10 @@ struct ExplorationRun::Impl {
     const std::int64_t depth_every = stepsPer("depth_rate_hz", 1.0 / cfg.depth_rate_hz, dt);
     const std::int64_t edf_every = stepsPer("edf_period_s", cfg.edf_period_s, dt);
     const std::int64_t vol_every = stepsPer("volume_period_s", cfg.volume_period_s, dt);
+    const std::int64_t recon_every = stepsPer("reconstruction_rate_hz", 1.0 / cfg.reconstruction_rate_hz, dt);
+    const std::int64_t recall_every = stepsPer("recall_period_s", cfg.recall_period_s, dt);
+    const bool scoring = cfg.reconstruction && ground_truth != nullptr;
+    if (scoring) ground_truth_index = std::make_unique<PointIndex>(downsampleMean(ground_truth->points, 0.02), 0.04);
     const double budget = cfg.time_budget_s > 0.0 ? cfg.time_budget_s : scene.time_budget_s;
     const std::int64_t k_end = static_cast<std::int64_t>(std::llround(budget / dt));
 
@@ -508,7 +545,9 @@ struct ExplorationRun::Impl {
         depth_camera.render(T_WB_true * T_BC, &ideal);
         depth_noise.apply(ideal, &noisy);
         integrator.integrate(noisy, T_WB_est * T_BC, map);
+        if (cfg.reconstruction && k % recon_every == 0) recon.integrate(noisy, camera, T_WB_est * T_BC);
       }
+      if (scoring && k % recall_every == 0) result.recall.push_back(recallNow(static_cast<double>(k) * dt));
       if (k % edf_every == 0) edf.update(map);
       if (k % vol_every == 0)
         result.volume.push_back({static_cast<double>(k) * dt, map.exploredVolume_m3(), observedM3(), result.distance_flown_m});
@@ -568,6 +607,20 @@ struct ExplorationRun::Impl {
     result.t95_s = timeTo(0.95);
     result.t99_s = timeTo(0.99);
     result.iterations = iteration;
+    if (scoring) {
+      // The map's truth for RMSE is the scene mesh (eq. 3.10); recall etc. use the ground truth.
+      result.reconstruction = scoreReconstruction(recon.surfacePoints(), *ground_truth_index, scene_mesh);
+      result.scored = true;
+      result.ground_truth_saturation = ground_truth->last_batch_new_fraction;
+      result.ground_truth_points = ground_truth->points.size();
+      if (result.recall.empty() || result.recall.back().t_s < t_end) {
+        RecallSample last;
+        last.t_s = t_end;
+        last.recall = result.reconstruction.recall;
+        last.reconstructed_points = result.reconstruction.reconstructed_points;
+        result.recall.push_back(last);
+      }
+    }
     result.wall_time_s = secondsSince(wall0);
     result.real_time_factor = t_end / std::max(result.wall_time_s, 1e-9);
     if (progress)
@@ -576,9 +629,9 @@ struct ExplorationRun::Impl {
 };
 
 ExplorationRun::ExplorationRun(const Scene& scene, const TriangleMesh& mesh, const ExplorationRunConfig& config,
-                               const ObservableVolume& observable) {
+                               const ObservableVolume& observable, const GroundTruth* ground_truth) {
   config.validate();
-  impl_ = std::make_unique<Impl>(scene, mesh, config, observable);
+  impl_ = std::make_unique<Impl>(scene, mesh, config, observable, ground_truth);
 }
 
 ExplorationRun::~ExplorationRun() = default;
@@ -591,6 +644,7 @@ const ExplorationRunResult& ExplorationRun::run(const ProgressCallback& progress
 
 const ExplorationRunResult& ExplorationRun::result() const { return impl_->result; }
 const OccupancyMap& ExplorationRun::map() const { return impl_->map; }
+const ReconstructionTsdf& ExplorationRun::reconstruction() const { return impl_->recon; }
 
 // ---------------------------------------------------------------------------------------------
 // Observable volume
@@ -831,6 +885,22 @@ std::string summaryJson(const ExplorationRunResult& r) {
     o << ",\n  \"first_collision\": {\"t_s\": " << num(r.collision_t_s) << ", \"p_W\": [" << num(r.collision_p_W.x())
       << ", " << num(r.collision_p_W.y()) << ", " << num(r.collision_p_W.z()) << "]}";
   }
+  if (r.scored) {
+    const ReconstructionScore& q = r.reconstruction;
+    o << ",\n  \"reconstruction\": {\"precision\": " << num(q.precision) << ", \"recall\": " << num(q.recall)
+      << ", \"fscore\": " << num(q.fscore) << ", \"rmse_m\": " << num(q.rmse_m)
+      << ", \"reconstructed_points\": " << q.reconstructed_points << ", \"ground_truth_points\": " << q.ground_truth_points
+      << ", \"ground_truth_last_batch_new_fraction\": " << num(r.ground_truth_saturation) << "}";
+    double t90 = r.sim_duration_s;  // time to 90 % recall
+    bool reached = false;
+    for (const RecallSample& s : r.recall)
+      if (s.recall >= 0.9) {
+        t90 = s.t_s;
+        reached = true;
+        break;
+      }
+    o << ",\n  \"time_to_90_recall_s\": " << (reached ? num(t90) : std::string("null"));
+  }
   if (!r.deterministic) {
     o << ",\n  \"planning_compute_s\": " << num(r.planning_compute_s);
     o << ",\n  \"wall_time_s\": " << num(r.wall_time_s);
@@ -840,7 +910,8 @@ std::string summaryJson(const ExplorationRunResult& r) {
   return o.str();
 }
 
-void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, const std::string& out_dir) {
+void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, const std::string& out_dir,
+                     const ReconstructionTsdf* reconstruction) {
   namespace fs = std::filesystem;
   const fs::path dir(out_dir);
   std::error_code ec;
@@ -900,6 +971,18 @@ void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, con
       << ",\n  \"planning_compute_s\": " << num(r.planning_compute_s) << "\n}\n";
     closeOut(f, p);
   }
+  {
+    const fs::path p = dir / "recall.csv";
+    std::ofstream f = openOut(p);
+    f << "t_s,recall,reconstructed_points\n";
+    char line[96];
+    for (const RecallSample& s : r.recall) {
+      std::snprintf(line, sizeof line, "%.3f,%.6f,%zu\n", s.t_s, s.recall, s.reconstructed_points);
+      f << line;
+    }
+    closeOut(f, p);
+  }
+  if (reconstruction) writeMeshPly(reconstruction->extractMesh(), (dir / "reconstruction.ply").string());
   saveMap(map, (dir / "map.vxm").string());
   writeVoxelsPly(map, VoxelSelection::kOccupied, (dir / "occupied.ply").string());
 }

@@ -20,7 +20,10 @@
 #include <string>
 #include <vector>
 
+#include "sim/ground_truth.hpp"
+#include "sim/reconstruction.hpp"
 #include "sim/scene.hpp"
+#include "sim/recon_metrics.hpp"
 #include "voxplore/planning/exploration_planner.hpp"
 
 namespace voxplore::sim {
@@ -51,10 +54,14 @@ struct ExplorationRunConfig {
   /// planning always use the noisy odometry.
   bool control_on_odometry = false;
 
-  /// Clearance the planner keeps, added to the scene's collision radius: the distance field
-  /// is measured between voxel centres, so a surface can be up to half a voxel diagonal
-  /// closer than it says, and the controller tracks within a few centimetres. [0, 1] m.
-  double planning_margin_m = 0.1;
+  /// Clearance the planner keeps beyond the scene's collision radius: planning_margin_voxels
+  /// map voxels plus tracking_margin_m. The field is measured between voxel centres; a voxel
+  /// is occupied when the surface passes within one voxel of its centre, so a surface can be
+  /// up to one voxel closer than the field says, plus half a voxel for where the vehicle sits
+  /// in its own voxel (decision "planner clearance").
+  double planning_margin_voxels = 1.5;  ///< [0, 5]
+  double tracking_margin_m = 0.03;      ///< [0, 0.5] m
+  double planningMargin(double resolution_m) const { return planning_margin_voxels * resolution_m + tracking_margin_m; }
   double edf_clip_m = 1.0;           ///< distance field clip, (0, 10] m
   double planner_time_budget_s = 0.5;
   int render_threads = 2;            ///< depth camera threads, [1, 256]
@@ -62,6 +69,14 @@ struct ExplorationRunConfig {
   /// turns once on the spot before planning again.
   int max_failed_iterations = 8;
   bool realtime = false;             ///< pace simulated time to the wall clock
+
+  /// Reconstruction TSDF (3 cm, 9 cm truncation) fed with the same noisy frames and poses,
+  /// at `reconstruction_rate_hz` (a divisor of the depth rate); scored against the scene's
+  /// ground truth every `recall_period_s` of simulated time and at the end.
+  bool reconstruction = true;
+  double reconstruction_rate_hz = 5.0;  ///< every 0.3 m of flight at 1.5 m/s
+  double recall_period_s = 20.0;
+  ReconstructionConfig reconstruction_tsdf;
 
   /// Throws InvalidArgument naming the field, its value and the allowed range.
   void validate() const;
@@ -92,6 +107,13 @@ struct VolumeSample {
   double explored_m3 = 0.0;       ///< known volume of the map
   double observed_m3 = 0.0;       ///< known and observable (coverage × observable volume)
   double distance_flown_m = 0.0;
+};
+
+/// One recall sample (recall.csv).
+struct RecallSample {
+  double t_s = 0.0;
+  double recall = 0.0;                   ///< R(M, G, 2τ), eq. 3.6
+  std::size_t reconstructed_points = 0;  ///< after τ downsampling
 };
 
 /// One planner iteration (iterations.csv).
@@ -139,7 +161,15 @@ struct ExplorationRunResult {
   double wall_time_s = 0.0;
   double real_time_factor = 0.0;     ///< sim_duration / wall_time
 
+  /// Reconstruction scores at the end (thesis eq. 3.5–3.11); `scored` false without a ground
+  /// truth or with the reconstruction off.
+  bool scored = false;
+  ReconstructionScore reconstruction;
+  double ground_truth_saturation = 0.0;  ///< GroundTruth::last_batch_new_fraction
+  std::size_t ground_truth_points = 0;
+
   std::vector<VolumeSample> volume;
+  std::vector<RecallSample> recall;
   std::vector<IterationRecord> iteration_log;
   std::vector<PoseSample> poses;
 };
@@ -159,9 +189,10 @@ class ExplorationRun {
  public:
   /// Validates the config, the scene and the planner name (InvalidArgument listing the known
   /// planners). `observable` is the scene's observable volume (computeObservableVolume) on
-  /// the map grid of the scene (InvalidArgument if its grid differs).
+  /// the map grid of the scene (InvalidArgument if its grid differs). `ground_truth` (may be
+  /// null: no reconstruction scores) must outlive the run.
   ExplorationRun(const Scene& scene, const TriangleMesh& mesh, const ExplorationRunConfig& config,
-                 const ObservableVolume& observable);
+                 const ObservableVolume& observable, const GroundTruth* ground_truth = nullptr);
   ~ExplorationRun();
   ExplorationRun(const ExplorationRun&) = delete;
   ExplorationRun& operator=(const ExplorationRun&) = delete;
@@ -169,6 +200,7 @@ class ExplorationRun {
   const ExplorationRunResult& run(const ProgressCallback& progress = {});
   const ExplorationRunResult& result() const;
   const voxplore::OccupancyMap& map() const;
+  const ReconstructionTsdf& reconstruction() const;
 
  private:
   struct Impl;
@@ -185,12 +217,13 @@ ObservableVolume computeObservableVolume(const Scene& scene, const TriangleMesh&
 /// $HOME/.cache/voxplore, else empty (no cache).
 std::string defaultCacheDir();
 
-/// Writes volume.csv, iterations.csv, trajectory.csv, summary.json and timing.json into
-/// `out_dir` (created if missing), plus map.vxm and occupied.ply from `map`. In deterministic
+/// Writes volume.csv, recall.csv, iterations.csv, trajectory.csv, summary.json and
+/// timing.json into `out_dir` (created if missing), plus map.vxm and occupied.ply from `map`
+/// and reconstruction.ply from `reconstruction` (if given). In deterministic
 /// runs summary.json holds no wall-clock figure (they are in timing.json), so that two runs
 /// with one seed write identical summaries. Throws Error naming the file that failed.
 void writeRunOutputs(const ExplorationRunResult& result, const voxplore::OccupancyMap& map,
-                     const std::string& out_dir);
+                     const std::string& out_dir, const ReconstructionTsdf* reconstruction = nullptr);
 
 /// summary.json's text.
 std::string summaryJson(const ExplorationRunResult& result);

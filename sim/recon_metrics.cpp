@@ -1,5 +1,6 @@
 #include "sim/recon_metrics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -48,11 +49,22 @@ std::vector<Vec3> downsampleMean(const std::vector<Vec3>& points, double cell_m)
   return out;
 }
 
-PointIndex::PointIndex(const std::vector<Vec3>& points, double radius_m) : radius_(radius_m), points_(points) {
+PointIndex::PointIndex(const std::vector<Vec3>& points, double radius_m) : radius_(radius_m) {
   if (!(radius_m > 0.0) || !std::isfinite(radius_m))
     throw InvalidArgument("point index radius " + std::to_string(radius_m) + " m must be positive and finite");
-  for (std::size_t i = 0; i < points_.size(); ++i)
-    if (points_[i].allFinite()) cells_[key(points_[i])].push_back(static_cast<std::uint32_t>(i));
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
+  keyed.reserve(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (points[i].allFinite()) keyed.emplace_back(key(points[i]), static_cast<std::uint32_t>(i));
+  std::sort(keyed.begin(), keyed.end());
+  points_.reserve(keyed.size());
+  cells_.reserve(keyed.size() / 2 + 1);
+  for (std::size_t i = 0; i < keyed.size();) {
+    std::size_t j = i;
+    while (j < keyed.size() && keyed[j].first == keyed[i].first) points_.push_back(points[keyed[j++].second]);
+    cells_.emplace(keyed[i].first, std::make_pair(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)));
+    i = j;
+  }
 }
 
 std::uint64_t PointIndex::key(const Vec3& p) const {
@@ -72,18 +84,50 @@ bool PointIndex::anyWithin(const Vec3& p) const {
       for (std::int64_t dx = -1; dx <= 1; ++dx) {
         const auto it = cells_.find(packCell(cx + dx, cy + dy, cz + dz));
         if (it == cells_.end()) continue;
-        for (const std::uint32_t i : it->second)
+        for (std::uint32_t i = it->second.first; i < it->second.second; ++i)
           if ((points_[i] - p).squaredNorm() < r2) return true;
       }
   return false;
 }
 
-double fractionMatched(const std::vector<Vec3>& reference, const std::vector<Vec3>& query, double eps_m) {
-  if (reference.empty()) return 0.0;
-  const PointIndex index(query, eps_m);
+std::size_t PointIndex::markWithin(const Vec3& p, std::vector<std::uint8_t>* marks) const {
+  if (!p.allFinite()) return 0;
+  const std::int64_t cx = static_cast<std::int64_t>(std::floor(p.x() / radius_));
+  const std::int64_t cy = static_cast<std::int64_t>(std::floor(p.y() / radius_));
+  const std::int64_t cz = static_cast<std::int64_t>(std::floor(p.z() / radius_));
+  const double r2 = radius_ * radius_;
+  std::size_t marked = 0;
+  for (std::int64_t dz = -1; dz <= 1; ++dz)
+    for (std::int64_t dy = -1; dy <= 1; ++dy)
+      for (std::int64_t dx = -1; dx <= 1; ++dx) {
+        const auto it = cells_.find(packCell(cx + dx, cy + dy, cz + dz));
+        if (it == cells_.end()) continue;
+        for (std::uint32_t i = it->second.first; i < it->second.second; ++i)
+          if (!(*marks)[i] && (points_[i] - p).squaredNorm() < r2) {
+            (*marks)[i] = 1;
+            ++marked;
+          }
+      }
+  return marked;
+}
+
+double recallOf(const PointIndex& ground_truth, const std::vector<Vec3>& reconstruction) {
+  if (ground_truth.size() == 0) return 0.0;
+  std::vector<std::uint8_t> marks(ground_truth.size(), 0);
   std::size_t matched = 0;
-  for (const Vec3& p : reference) matched += index.anyWithin(p) ? 1 : 0;  // thesis eq. 3.5 / 3.7
-  return static_cast<double>(matched) / static_cast<double>(reference.size());  // eq. 3.6 / 3.8
+  for (const Vec3& p : reconstruction) matched += ground_truth.markWithin(p, &marks);  // thesis eq. 3.5
+  return static_cast<double>(matched) / static_cast<double>(ground_truth.size());  // eq. 3.6
+}
+
+double precisionOf(const PointIndex& ground_truth, const std::vector<Vec3>& reconstruction) {
+  if (reconstruction.empty()) return 0.0;
+  std::size_t matched = 0;
+  for (const Vec3& p : reconstruction) matched += ground_truth.anyWithin(p) ? 1 : 0;  // thesis eq. 3.7
+  return static_cast<double>(matched) / static_cast<double>(reconstruction.size());  // eq. 3.8
+}
+
+double fractionMatched(const std::vector<Vec3>& reference, const std::vector<Vec3>& query, double eps_m) {
+  return recallOf(PointIndex(reference, eps_m), query);
 }
 
 double fScore(double precision, double recall) {
@@ -113,19 +157,22 @@ double rmseToMesh(const std::vector<Vec3>& points, const TriangleMesh& mesh) {
   return std::sqrt(sum2 / static_cast<double>(points.size()));  // eq. 3.11 (as an RMSE)
 }
 
-ReconstructionScore scoreReconstruction(const std::vector<Vec3>& reconstruction, const std::vector<Vec3>& ground_truth,
+ReconstructionScore scoreReconstruction(const std::vector<Vec3>& reconstruction, const PointIndex& ground_truth,
                                         const TriangleMesh& mesh, double tau_m) {
   ReconstructionScore s;
   const std::vector<Vec3> m = downsampleMean(reconstruction, tau_m);
-  const std::vector<Vec3> g = downsampleMean(ground_truth, tau_m);
   s.reconstructed_points = m.size();
-  s.ground_truth_points = g.size();
-  const double eps = 2.0 * tau_m;
-  s.recall = fractionMatched(g, m, eps);
-  s.precision = fractionMatched(m, g, eps);
+  s.ground_truth_points = ground_truth.size();
+  s.recall = recallOf(ground_truth, m);
+  s.precision = precisionOf(ground_truth, m);
   s.fscore = fScore(s.precision, s.recall);
   s.rmse_m = m.empty() ? 0.0 : rmseToMesh(m, mesh);
   return s;
+}
+
+ReconstructionScore scoreReconstruction(const std::vector<Vec3>& reconstruction, const std::vector<Vec3>& ground_truth,
+                                        const TriangleMesh& mesh, double tau_m) {
+  return scoreReconstruction(reconstruction, PointIndex(downsampleMean(ground_truth, tau_m), 2.0 * tau_m), mesh, tau_m);
 }
 
 }  // namespace voxplore::sim

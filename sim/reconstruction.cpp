@@ -8,7 +8,7 @@
 #include <sstream>
 #include <string>
 #include <unordered_map>
-#include <unordered_set>
+#include <thread>
 
 #include "voxplore/core/error.hpp"
 
@@ -50,6 +50,7 @@ void ReconstructionConfig::validate() const {
   requireRange("truncation_m", truncation_m, voxel_m, 100.0 * voxel_m);
   requireRange("max_weight", max_weight, 1.0, 1e6);
   requireRange("pixel_stride", pixel_stride, 1, 64);
+  requireRange("threads", threads, 1, 256);
 }
 
 struct ReconstructionTsdf::Impl {
@@ -122,7 +123,7 @@ void ReconstructionTsdf::integrate(const DepthImage& depth, const PinholeCamera&
   Impl& m = *impl_;
   const double trunc = m.cfg.truncation_m, d_max = camera.dMax();
   // 1. Blocks around the readings: points at -trunc, 0 and +trunc along each sampled ray.
-  std::unordered_set<std::uint32_t> touched;
+  std::vector<std::uint32_t> order;
   const int stride = m.cfg.pixel_stride;
   for (int v = 0; v < depth.height(); v += stride)
     for (int u = 0; u < depth.width(); u += stride) {
@@ -131,33 +132,50 @@ void ReconstructionTsdf::integrate(const DepthImage& depth, const PinholeCamera&
       for (double z : {d - trunc, d, d + trunc}) {
         if (!(z > 0.0)) continue;
         const Vec3 p_W = T_WC * camera.backProject(u, v, z);
-        touched.insert(m.blockAt(Impl::blockOf(m.voxelOf(p_W)), true));
+        order.push_back(m.blockAt(Impl::blockOf(m.voxelOf(p_W)), true));
       }
     }
-  // 2. Every voxel of those blocks: projective distance to its pixel's reading.
-  const Transform T_CW = T_WC.inverse();
-  const float trunc_f = static_cast<float>(trunc), w_max = static_cast<float>(m.cfg.max_weight);
-  std::vector<std::uint32_t> order(touched.begin(), touched.end());
   std::sort(order.begin(), order.end());  // a fixed order: results do not depend on hashing
-  for (const std::uint32_t bi : order) {
-    Block& blk = m.blocks[bi];
-    for (int z = 0; z < kB; ++z)
-      for (int y = 0; y < kB; ++y)
-        for (int x = 0; x < kB; ++x) {
-          const Vec3 p_C = T_CW * m.centre(blk.origin + Index3(x, y, z));
-          int u = 0, v = 0;
-          if (!camera.pixelOf(p_C, &u, &v)) continue;
-          const double d = depth.at(u, v);
-          if (!(d > 0.0 && d < d_max)) continue;
-          const double sdf = d - p_C.z();
-          if (sdf < -trunc) continue;  // hidden behind the surface
-          const float s = std::min(static_cast<float>(sdf), trunc_f);
-          const int o = x + kB * (y + kB * z);
-          float& w = blk.weight[o];
-          blk.sdf[o] = (blk.sdf[o] * w + s) / (w + 1.0f);
-          w = std::min(w + 1.0f, w_max);
+  order.erase(std::unique(order.begin(), order.end()), order.end());
+  // 2. Every voxel of those blocks: projective distance to its pixel's reading (the pixel
+  // rounding of PinholeCamera::pixelOf, with the camera coordinates stepped per voxel).
+  const Transform T_CW = T_WC.inverse();
+  const Mat3& R = T_CW.linear();
+  const Vec3 step_x = R.col(0) * m.cfg.voxel_m, step_y = R.col(1) * m.cfg.voxel_m, step_z = R.col(2) * m.cfg.voxel_m;
+  const double f = camera.focalPx(), cx = camera.cxPx(), cy = camera.cyPx();
+  const int W = depth.width(), H = depth.height();
+  const float trunc_f = static_cast<float>(trunc), w_max = static_cast<float>(m.cfg.max_weight);
+  auto updateBlocks = [&](std::size_t begin, std::size_t end) {
+    for (std::size_t n = begin; n < end; ++n) {
+      Block& blk = m.blocks[order[n]];
+      const Vec3 base = T_CW * m.centre(blk.origin);
+      for (int z = 0; z < kB; ++z)
+        for (int y = 0; y < kB; ++y) {
+          Vec3 p_C = base + step_z * z + step_y * y;
+          for (int x = 0; x < kB; ++x, p_C += step_x) {
+            if (!(p_C.z() > 0.0)) continue;
+            const double ur = std::floor(f * p_C.x() / p_C.z() + cx + 0.5), vr = std::floor(f * p_C.y() / p_C.z() + cy + 0.5);
+            if (!(ur >= 0.0 && ur < W && vr >= 0.0 && vr < H)) continue;
+            const double d = depth.at(static_cast<int>(ur), static_cast<int>(vr));
+            if (!(d > 0.0 && d < d_max)) continue;
+            const double sdf = d - p_C.z();
+            if (sdf < -trunc) continue;  // hidden behind the surface
+            const float s = std::min(static_cast<float>(sdf), trunc_f);
+            const int o = x + kB * (y + kB * z);
+            float& w = blk.weight[o];
+            blk.sdf[o] = (blk.sdf[o] * w + s) / (w + 1.0f);
+            w = std::min(w + 1.0f, w_max);
+          }
         }
-  }
+    }
+  };
+  // Blocks are disjoint: split between threads, the result does not depend on their number.
+  const std::size_t threads = std::min<std::size_t>(static_cast<std::size_t>(m.cfg.threads), 1 + order.size() / 64);
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < threads; ++t)
+    pool.emplace_back(updateBlocks, order.size() * t / threads, order.size() * (t + 1) / threads);
+  updateBlocks(0, order.size() / threads);
+  for (std::thread& th : pool) th.join();
 }
 
 void ReconstructionTsdf::setVoxel(const Index3& ijk, float sdf_m, float weight) {

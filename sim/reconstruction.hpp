@@ -23,6 +23,7 @@ struct ReconstructionConfig {
   double truncation_m = 0.09;  ///< truncation distance (DESIGN §6: 9 cm)
   double max_weight = 100.0;   ///< cap of the running-average weight (keeps it adaptive)
   int pixel_stride = 4;        ///< pixels sampled in u and v to allocate blocks (every voxel is updated)
+  int threads = 2;             ///< threads updating blocks (results do not depend on it)
   /// Throws InvalidArgument naming the field, its value and the allowed range.
   void validate() const;
 };

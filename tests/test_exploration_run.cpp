@@ -11,6 +11,7 @@
 
 #include "sim/box_world.hpp"
 #include "sim/exploration_run.hpp"
+#include "sim/ground_truth.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/map_io.hpp"
 
@@ -89,10 +90,11 @@ struct RunOutcome {
 RunOutcome runRoom(std::uint64_t seed, const fs::path& out) {
   const Room room = smallRoom();
   const ObservableVolume obs = computeObservableVolume(room.scene, room.mesh, room.scene.resolution_m);
-  ExplorationRun run(room.scene, room.mesh, deterministicConfig(seed), obs);
+  static const GroundTruth gt = computeGroundTruth(room.scene, room.mesh, room.scene.cameraConfig());
+  ExplorationRun run(room.scene, room.mesh, deterministicConfig(seed), obs, &gt);
   RunOutcome o;
   o.result = run.run();
-  writeRunOutputs(o.result, run.map(), out.string());
+  writeRunOutputs(o.result, run.map(), out.string(), &run.reconstruction());
   o.summary = readFile(out / "summary.json");
   o.map_bytes = readFile(out / "map.vxm");
   return o;
@@ -171,18 +173,27 @@ TEST(ExplorationRun, ShortDeterministicRunReplaysExploresTheRoomAndWritesItsOutp
     EXPECT_LE(r.t90_s, r.t95_s);
     EXPECT_LE(r.t95_s, r.t99_s);
     EXPECT_LE(r.t99_s, r.sim_duration_s);
+    // The reconstruction of a small room seen from close is good (thesis Table 4.2 range).
+    ASSERT_TRUE(r.scored);
+    EXPECT_GE(r.reconstruction.fscore, 0.8);
+    EXPECT_LT(r.reconstruction.rmse_m, 0.03);
+    EXPECT_GE(r.recall.size(), 3u);  // t = 0, 20, 40 s and the end
+    for (std::size_t i = 1; i < r.recall.size(); ++i) EXPECT_GT(r.recall[i].t_s, r.recall[i - 1].t_s);
   }
-  std::printf("small room, seed 1: coverage %.3f in %.1f s (%s), %zu iterations, %.1f m flown, RTF %.2f\n",
+  std::printf("small room, seed 1: coverage %.3f in %.1f s (%s), %zu iterations, %.1f m flown, RTF %.2f, "
+              "P %.3f R %.3f F %.3f RMSE %.1f mm\n",
               a.result.coverage, a.result.sim_duration_s, a.result.end_reason.c_str(), a.result.iterations,
-              a.result.distance_flown_m, a.result.real_time_factor);
+              a.result.distance_flown_m, a.result.real_time_factor, a.result.reconstruction.precision,
+              a.result.reconstruction.recall, a.result.reconstruction.fscore, 1e3 * a.result.reconstruction.rmse_m);
 
   // The files exist and parse.
-  for (const char* f : {"volume.csv", "iterations.csv", "trajectory.csv", "summary.json", "timing.json", "map.vxm",
-                        "occupied.ply"})
+  for (const char* f : {"volume.csv", "recall.csv", "iterations.csv", "trajectory.csv", "summary.json", "timing.json",
+                        "map.vxm", "occupied.ply", "reconstruction.ply"})
     EXPECT_TRUE(fs::exists(out_a / f)) << f;
   const std::size_t volume_rows = csvRows(out_a / "volume.csv", 4);
   EXPECT_GE(volume_rows, static_cast<std::size_t>(a.result.sim_duration_s / 0.1));
   EXPECT_EQ(csvRows(out_a / "iterations.csv", 9), a.result.iterations);
+  EXPECT_EQ(csvRows(out_a / "recall.csv", 3), a.result.recall.size());
   EXPECT_EQ(csvRows(out_a / "trajectory.csv", 11), a.result.poses.size());
   const YAML::Node s = YAML::LoadFile((out_a / "summary.json").string());  // JSON is YAML
   EXPECT_EQ(s["scene"].as<std::string>(), "small_room");
@@ -191,6 +202,7 @@ TEST(ExplorationRun, ShortDeterministicRunReplaysExploresTheRoomAndWritesItsOutp
   EXPECT_TRUE(s["deterministic"].as<bool>());
   EXPECT_NEAR(s["coverage"].as<double>(), a.result.coverage, 1e-8);
   EXPECT_EQ(s["collisions"].as<int>(), 0);
+  EXPECT_NEAR(s["reconstruction"]["fscore"].as<double>(), a.result.reconstruction.fscore, 1e-8);
   EXPECT_FALSE(s["wall_time_s"]);  // wall clock only in timing.json for deterministic runs
   const YAML::Node t = YAML::LoadFile((out_a / "timing.json").string());
   EXPECT_GT(t["real_time_factor"].as<double>(), 0.0);
@@ -243,7 +255,8 @@ TEST(ExplorationRunConfig, YamlOverridesAndErrorsNameFileLineAndKey) {
   EXPECT_NE(message("seed: 1\ndepth_rat_hz: 10\n").find("bad.yaml:2: unknown key 'depth_rat_hz'"), std::string::npos);
   EXPECT_NE(message("depth_noise: maybe\n").find("depth_noise must be true or false"), std::string::npos);
   EXPECT_NE(message("seed: [1, 2\n").find("YAML syntax error"), std::string::npos);
-  EXPECT_NE(message("depth_rate_hz: 33\n").find("not a whole number"), std::string::npos);
+  EXPECT_NE(message("odometry_rate_hz: 33\n").find("not a whole number"), std::string::npos);
+  EXPECT_NE(message("depth_rate_hz: 12\n").find("must divide depth_rate_hz"), std::string::npos);
   EXPECT_NE(message("render_threads: 0\n").find("render_threads"), std::string::npos);
   fs::remove_all(dir);
 }

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "sim/exploration_run.hpp"
+#include "sim/ground_truth.hpp"
 #include "sim/scene.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/planning/splat_planner.hpp"
@@ -92,7 +94,7 @@ int main(int argc, char** argv) {
   std::string out_dir;
   std::string config_file;
   bool realtime = false, deterministic = false, no_plot = false, quiet = false, list = false;
-  bool control_on_odometry = false, no_noise = false;
+  bool control_on_odometry = false, no_noise = false, no_reconstruction = false;
   int threads = 0;
   app.add_option("--scene", scene_arg, "scene name (see --list) or path to a scene YAML file")->capture_default_str();
   app.add_option("--planner", planner, "exploration planner (see --list)")->capture_default_str();
@@ -107,6 +109,7 @@ int main(int argc, char** argv) {
   app.add_flag("--control-on-odometry", control_on_odometry, "fly on noisy odometry instead of ground truth");
   app.add_flag("--no-noise", no_noise, "ground-truth depth and odometry");
   app.add_flag("--no-plot", no_plot, "do not write volume.png");
+  app.add_flag("--no-reconstruction", no_reconstruction, "no reconstruction TSDF and no recall / F-score / RMSE");
   app.add_flag("--quiet", quiet, "no progress line");
   app.add_flag("--list", list, "list the known scenes and planners, then exit");
   CLI11_PARSE(app, argc, argv);
@@ -135,6 +138,7 @@ int main(int argc, char** argv) {
     if (deterministic) cfg.deterministic = true;
     if (control_on_odometry) cfg.control_on_odometry = true;
     if (no_noise) cfg.depth_noise = cfg.odometry_noise = false;
+    if (no_reconstruction) cfg.reconstruction = false;
     cfg.validate();
     {
       const std::vector<std::string> known = PlannerRegistry::instance().names();
@@ -161,7 +165,16 @@ int main(int argc, char** argv) {
                 obs.total_m3, obs.from_cache ? " (cached)" : "");
     std::fflush(stdout);
 
-    sim::ExplorationRun run(scene, mesh, cfg, obs);
+    sim::GroundTruth gt;
+    if (cfg.reconstruction) {
+      const auto t0 = std::chrono::steady_clock::now();
+      gt = sim::computeGroundTruth(scene, mesh, scene.cameraConfig(), {}, sim::defaultCacheDir());
+      std::printf("ground truth: %zu points from %zu viewpoints (last batch added %.2f %%)%s, %.1f s\n",
+                  gt.points.size(), gt.viewpoints, 100.0 * gt.last_batch_new_fraction, gt.from_cache ? " (cached)" : "",
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      std::fflush(stdout);
+    }
+    sim::ExplorationRun run(scene, mesh, cfg, obs, cfg.reconstruction ? &gt : nullptr);
     const bool tty = isatty(fileno(stderr)) != 0;
     double last_line_t = -1e9;
     const sim::ExplorationRunResult& r = run.run([&](const sim::RunProgress& p) {
@@ -176,7 +189,7 @@ int main(int argc, char** argv) {
                      p.explored_m3, 100.0 * p.coverage, p.real_time_factor, p.phase.c_str());
       }
     });
-    sim::writeRunOutputs(r, run.map(), out_dir);
+    sim::writeRunOutputs(r, run.map(), out_dir, cfg.reconstruction ? &run.reconstruction() : nullptr);
     if (!no_plot) plotRun(out_dir);
 
     std::printf("%s", sim::summaryJson(r).c_str());
