@@ -38,7 +38,7 @@ voxplore_add_lattice_test(test_goal_extractor)
 # Simulator and control components.
 voxplore_add_test(test_quadrotor)
 voxplore_add_test(test_controller)
-target_link_libraries(test_controller PRIVATE voxplore::control)
+target_link_libraries(test_controller PRIVATE voxplore::control voxplore::planning)
 
 # Planning components.
 voxplore_add_test(test_min_snap)

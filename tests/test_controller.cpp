@@ -12,6 +12,7 @@
 #include "sim/quadrotor.hpp"
 #include "voxplore/control/mixer.hpp"
 #include "voxplore/core/error.hpp"
+#include "voxplore/planning/min_snap_trajectory.hpp"
 
 namespace voxplore {
 namespace {
@@ -338,6 +339,50 @@ TEST(ClosedLoop, FigureEightIsTrackedWithinFiveCentimetresRmseWithoutSaturation)
   EXPECT_EQ(saturated, 0);
   // Ends hovering at the crossing point, facing yaw 0.
   EXPECT_LT((quad.state().p_W - ref(ref.duration()).p_W).norm(), 0.05);
+}
+
+// The same figure-eight as a minimum-snap trajectory through 16 of its points (the way the
+// planner's trajectories reach the controller), at the 1.5 m/s and 2.5 m/s² limits.
+TEST(ClosedLoop, MinimumSnapFigureEightIsTrackedWithinFiveCentimetresRmseWithoutSaturation) {
+  std::vector<Vec3> w;
+  std::vector<double> yaw;
+  for (int k = 0; k <= 16; ++k) {
+    const double th = 2.0 * M_PI * k / 16;
+    w.push_back(Vec3(2.0 * std::sin(th), std::sin(th) * std::cos(th) * 2.0, 1.2));
+    yaw.push_back(0.6 * std::sin(th));
+  }
+  const MinSnapTrajectory traj = MinSnapTrajectory::plan(w, yaw, TrajectoryLimits{});
+  const QuadrotorParams p;
+  const GeometricController ctrl(p);
+  sim::Quadrotor quad(p);
+  quad.reset(hoverAt(p, w.front()));
+  const double dt = 1e-3;
+  const int n = static_cast<int>(std::lround(traj.duration() / dt));
+  double sum2 = 0.0;
+  int saturated = 0;
+  for (int k = 0; k < n; ++k) {
+    const TrajectoryPoint tp = traj.sample(k * dt);
+    FlatReference r;
+    r.p_W = tp.p;
+    r.v_W = tp.v;
+    r.a_W = tp.a;
+    r.j_W = tp.jerk;
+    r.yaw_rad = tp.yaw;
+    r.yaw_rate_radps = tp.yaw_rate;
+    const sim::QuadrotorState s = quad.state();
+    sum2 += (s.p_W - r.p_W).squaredNorm();
+    const ControlOutput out = ctrl.compute(r, s.multirotor());
+    saturated += out.saturated ? 1 : 0;
+    quad.commandRotorSpeeds(out.rotor_speeds_radps);
+    ASSERT_TRUE(quad.step(dt));
+  }
+  const double rmse = std::sqrt(sum2 / n);
+  std::printf("minimum-snap figure-eight: %.1f s, peak speed %.3f m/s, peak acceleration %.3f m/s², RMSE %.4f m\n",
+              traj.duration(), traj.maxSpeed(), traj.maxAcceleration(), rmse);
+  EXPECT_GT(traj.maxSpeed(), 1.0);  // a fast figure, limited by speed or acceleration
+  EXPECT_LE(traj.maxSpeed(), 1.5 * (1 + 1e-6));
+  EXPECT_LT(rmse, 0.05);
+  EXPECT_EQ(saturated, 0);
 }
 
 TEST(ClosedLoop, FigureEightWithoutFeedForwardIsWorse) {
