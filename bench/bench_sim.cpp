@@ -235,6 +235,15 @@ void cameraBench(int frames, int repeats) {
     noise.apply(img, &noisy);
     tnoise.push_back(msSince(t0));
   }
+  DepthNoiseConfig noise2_cfg;
+  noise2_cfg.threads = 2;
+  DepthNoise noise2(noise2_cfg, 1);
+  std::vector<double> tnoise2;
+  for (int k = 0; k < 10; ++k) {
+    const auto t0 = Clock::now();
+    noise2.apply(img, &noisy);
+    tnoise2.push_back(msSince(t0));
+  }
 
   const double ms1 = median(best1), ms2 = median(best2), ms_ref = median(best_ref), ms_isect = median(best_ref_isect);
   const double mrays1 = rays / (ms1 * 1e-3) / 1e6;
@@ -252,6 +261,7 @@ void cameraBench(int frames, int repeats) {
   std::printf("pixels_differing_from_reference: %ld of %.0f\n", mismatches, rays * frames);
   std::printf("valid_pixel_fraction: %.3f\n", valid / (rays * frames));
   std::printf("depth_noise_ms_per_frame_median: %.3f\n", median(tnoise));
+  std::printf("depth_noise_threads_2_ms_per_frame_median: %.3f\n", median(tnoise2));
   std::printf("bvh_build_ms: %.2f (%zu triangles)\n", build_ms, mesh.numTriangles());
   std::printf("frames: %d, repeats: %d, image: %dx%d, d_max: %.1f m, fov: %.2f x %.2f deg\n", frames, repeats, cam.width(),
               cam.height(), cam.dMax(), cam.config().fov_h_rad * 180.0 / kPi, cam.config().fov_v_rad * 180.0 / kPi);

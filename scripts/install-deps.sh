@@ -19,7 +19,7 @@ packages=(
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # plots written by the simulator
-  python3 python3-matplotlib
+  python3 python3-matplotlib python3-numpy
 )
 
 missing=()

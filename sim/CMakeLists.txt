@@ -21,6 +21,7 @@ add_library(voxplore_sim
   reconstruction.cpp
   recon_metrics.cpp
   ground_truth.cpp
+  report.cpp
 )
 add_library(voxplore::sim ALIAS voxplore_sim)
 target_include_directories(voxplore_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

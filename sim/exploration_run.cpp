@@ -228,7 +228,7 @@ struct ExplorationRun::Impl {
         observable(obs),
         ground_truth(gt),
         scene_mesh(mesh),
-        recon(c.reconstruction_tsdf),
+        recon(reconConfig(c)),
         observable_m3(obs.total_m3),
         camera(s.cameraConfig()),
         map(mapConfigOf(s)),
@@ -283,7 +283,13 @@ struct ExplorationRun::Impl {
     DepthNoiseConfig n;
     n.enabled = c.depth_noise;
     n.d_max_m = cam.dMax();
+    n.threads = c.render_threads;
     return n;
+  }
+  static ReconstructionConfig reconConfig(const ExplorationRunConfig& c) {
+    ReconstructionConfig r = c.reconstruction_tsdf;
+    r.threads = c.render_threads;
+    return r;
   }
   static OdometryNoiseConfig odometryNoiseConfig(const ExplorationRunConfig& c) {
     OdometryNoiseConfig n;

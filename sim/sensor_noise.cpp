@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "voxplore/core/error.hpp"
 
@@ -117,6 +119,7 @@ void DepthNoiseConfig::validate() const {
   if (!(axial_coeff_per_m >= 0.0 && axial_coeff_per_m <= 1.0))
     bad(p, "axial_coeff_per_m", axial_coeff_per_m, interval(0, 1, "1/m"));
   if (!(d_max_m > 0.0 && d_max_m <= 1000.0)) bad(p, "d_max_m", d_max_m, "(0, 1000] m");
+  if (!(threads >= 1 && threads <= 256)) bad(p, "threads", threads, "[1, 256]");
 }
 
 DepthNoise::DepthNoise(const DepthNoiseConfig& config, std::uint64_t seed) : config_(config), rng_(seed) {
@@ -145,33 +148,50 @@ void DepthNoise::apply(const DepthImage& ideal, DepthImage* noisy) {
 
   const double sigma_px = config_.jitter_sigma_px, a = config_.axial_coeff_per_m, d_max = config_.d_max_m;
   const Ziggurat& zig = ziggurat();
-  // Random numbers are drawn in a fixed order (du, dv, then the axial deviate of a valid
-  // pixel), so a seed replays a frame exactly. A zero σ draws nothing.
-  for (int v = 0; v < H; ++v) {
-    float* out = noisy->row(v);
-    for (int u = 0; u < W; ++u) {
-      int su = u, sv = v;
-      if (sigma_px > 0.0) {
-        // Handa et al. 2014 (thesis §3.4.2): (û, v̂) = E(u + N(0, σ), v + N(0, σ)), E = nearest
-        // integer; clipped to the image like a sensor that cannot sample outside it.
-        const long du = roundToLong(sigma_px * fastStandardNormal(rng_, zig));
-        const long dv = roundToLong(sigma_px * fastStandardNormal(rng_, zig));
-        su = static_cast<int>(std::clamp<long>(u + du, 0, W - 1));
-        sv = static_cast<int>(std::clamp<long>(v + dv, 0, H - 1));
+  // The frame draws one seed from the model's generator; each of kNoiseBands row bands draws
+  // from its own generator seeded from it (splitmix64 of the frame seed and the band), in a
+  // fixed order within the band (du, dv, then the axial deviate of a valid pixel). So a seed
+  // replays every frame exactly, whatever the thread count. A zero σ draws nothing.
+  const std::uint64_t frame_seed = rng_();
+  auto band = [&](int b) {
+    std::uint64_t z = frame_seed + 0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(b + 1);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    std::mt19937_64 g(z ^ (z >> 31));
+    for (int v = H * b / kNoiseBands; v < H * (b + 1) / kNoiseBands; ++v) {
+      float* out = noisy->row(v);
+      for (int u = 0; u < W; ++u) {
+        int su = u, sv = v;
+        if (sigma_px > 0.0) {
+          // Handa et al. 2014 (thesis §3.4.2): (û, v̂) = E(u + N(0, σ), v + N(0, σ)), E = nearest
+          // integer; clipped to the image like a sensor that cannot sample outside it.
+          const long du = roundToLong(sigma_px * fastStandardNormal(g, zig));
+          const long dv = roundToLong(sigma_px * fastStandardNormal(g, zig));
+          su = static_cast<int>(std::clamp<long>(u + du, 0, W - 1));
+          sv = static_cast<int>(std::clamp<long>(v + dv, 0, H - 1));
+        }
+        const double z_m = ideal.at(su, sv);
+        if (!(z_m > 0.0)) {  // no return (0), or a corrupt value, stays no return
+          out[u] = 0.0f;
+          continue;
+        }
+        // Keselman et al. 2017 via Schmid et al. (thesis §3.4.2): ẑ = z + N(0, 0.0024 z²), the
+        // second parameter read as the standard deviation: 0.0024 z² fits the sensor's RMS error.
+        const double zn = a > 0.0 ? z_m + a * z_m * z_m * fastStandardNormal(g, zig) : z_m;
+        // Tested after the cast to float: a depth just below d_max may round up to it.
+        const float zf = static_cast<float>(zn);
+        out[u] = (zf > 0.0f && zf < d_max) ? zf : 0.0f;
       }
-      const double z = ideal.at(su, sv);
-      if (!(z > 0.0)) {  // no return (0), or a corrupt value, stays no return
-        out[u] = 0.0f;
-        continue;
-      }
-      // Keselman et al. 2017 via Schmid et al. (thesis §3.4.2): ẑ = z + N(0, 0.0024 z²), the
-      // second parameter read as the standard deviation: 0.0024 z² fits the sensor's RMS error.
-      const double zn = a > 0.0 ? z + a * z * z * fastStandardNormal(rng_, zig) : z;
-      // Tested after the cast to float: a depth just below d_max may round up to it.
-      const float zf = static_cast<float>(zn);
-      out[u] = (zf > 0.0f && zf < d_max) ? zf : 0.0f;
     }
-  }
+  };
+  const int threads = std::min(config_.threads, kNoiseBands);
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t)
+    pool.emplace_back([&, t] {
+      for (int b = t; b < kNoiseBands; b += threads) band(b);
+    });
+  for (int b = 0; b < kNoiseBands; b += threads) band(b);
+  for (std::thread& th : pool) th.join();
 }
 
 // ---------------------------------------------------------------------------------------------

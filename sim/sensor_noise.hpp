@@ -18,6 +18,9 @@ namespace voxplore::sim {
 /// 2000, 256 layers; one 64-bit draw per deviate ~99 % of the time).
 double standardNormal(std::mt19937_64& rng);
 
+/// Row bands of a depth image with their own noise generator (DepthNoise::apply).
+constexpr int kNoiseBands = 8;
+
 struct DepthNoiseConfig {
   bool enabled = true;
   /// σ of the per-pixel image-coordinate jitter (Handa et al. 2014), pixels. Allowed [0, 10].
@@ -28,6 +31,9 @@ struct DepthNoiseConfig {
   /// Range of the sensor: a noisy depth outside (0, d_max) becomes 0 (no return). Allowed
   /// (0, 1000] m; use the camera's d_max.
   double d_max_m = 5.0;
+  /// Threads applying the noise to an image (rows split into fixed bands, each with its own
+  /// generator: the output does not depend on the thread count). Allowed [1, 256].
+  int threads = 1;
 
   /// Throws InvalidArgument naming the field, its value and the allowed range.
   void validate() const;

@@ -59,6 +59,8 @@ target_link_libraries(test_splat_planner PRIVATE voxplore::planning)
 # Reconstruction and its metrics.
 voxplore_add_test(test_reconstruction)
 
+voxplore_add_test(test_report)
+
 # Closed-loop SITL run.
 voxplore_add_test(test_exploration_run)
 target_link_libraries(test_exploration_run PRIVATE yaml-cpp)

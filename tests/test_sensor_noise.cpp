@@ -283,6 +283,15 @@ TEST(DepthNoise, SameSeedSameNoiseOtherSeedOtherNoise) {
   DepthImage again(3, 3);
   a.apply(ideal, &again);
   EXPECT_EQ(std::memcmp(a1.data(), again.data(), bytes), 0);
+  // The thread count does not change the noise (fixed row bands, one generator each).
+  for (int threads : {2, 3, 8, 16}) {
+    DepthNoiseConfig cfg;
+    cfg.threads = threads;
+    DepthNoise t(cfg, 42);
+    const DepthImage t1 = t.apply(ideal), t2 = t.apply(ideal);
+    EXPECT_EQ(std::memcmp(a1.data(), t1.data(), bytes), 0) << threads << " threads";
+    EXPECT_EQ(std::memcmp(a2.data(), t2.data(), bytes), 0) << threads << " threads";
+  }
 }
 
 TEST(DepthNoise, DisabledIsExactlyTheInput) {

@@ -7,4 +7,4 @@ target_compile_definitions(voxplore-sim PRIVATE
 voxplore_set_warnings(voxplore-sim)
 install(TARGETS voxplore-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/voxplore/scenes)
-install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_run.py DESTINATION ${CMAKE_INSTALL_DATADIR}/voxplore/scripts)
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_run.py ${PROJECT_SOURCE_DIR}/scripts/plot_report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/voxplore/scripts)

@@ -14,6 +14,7 @@
 
 #include "sim/exploration_run.hpp"
 #include "sim/ground_truth.hpp"
+#include "sim/report.hpp"
 #include "sim/scene.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/planning/splat_planner.hpp"
@@ -41,6 +42,12 @@ std::string plotScript() {
   const fs::path installed = fs::path(exeDir()) / ".." / "share" / "voxplore" / "scripts" / "plot_run.py";
   if (fs::exists(installed)) return installed.string();
   return VOXPLORE_SOURCE_SCRIPT_DIR "/plot_run.py";
+}
+
+std::string reportScript() {
+  const fs::path installed = fs::path(exeDir()) / ".." / "share" / "voxplore" / "scripts" / "plot_report.py";
+  if (fs::exists(installed)) return installed.string();
+  return VOXPLORE_SOURCE_SCRIPT_DIR "/plot_report.py";
 }
 
 std::string shellQuote(const std::string& s) {
@@ -112,7 +119,34 @@ int main(int argc, char** argv) {
   app.add_flag("--no-reconstruction", no_reconstruction, "no reconstruction TSDF and no recall / F-score / RMSE");
   app.add_flag("--quiet", quiet, "no progress line");
   app.add_flag("--list", list, "list the known scenes and planners, then exit");
+  // voxplore-sim report [--out DIR] RUN_DIR...: the thesis' tables and figures over runs.
+  CLI::App* report = app.add_subcommand("report", "tables (thesis 4.1, 4.2) and plots over several run folders");
+  std::string report_out = "out/report";
+  std::vector<std::string> report_runs;
+  report->add_option("--out", report_out, "report folder (created if missing)")->capture_default_str();
+  report->add_option("runs", report_runs, "voxplore-sim output folders")->required()->check(CLI::ExistingDirectory);
   CLI11_PARSE(app, argc, argv);
+
+  if (report->parsed()) {
+    try {
+      std::vector<sim::RunRecord> records;
+      for (const std::string& d : report_runs) records.push_back(sim::loadRunRecord(d));
+      const sim::ReportTables tables = sim::buildReport(records);
+      sim::writeReport(tables, report_out);
+      std::string cmd = (fs::exists("/usr/bin/python3") ? std::string("/usr/bin/python3") : std::string("python3")) +
+                        " " + shellQuote(reportScript()) + " " + shellQuote(report_out);
+      for (const std::string& d : report_runs) cmd += " " + shellQuote(d);
+      if (!no_plot && std::system(cmd.c_str()) != 0)
+        std::fprintf(stderr, "warning: plotting failed (%s); the tables are written\n", cmd.c_str());
+      std::printf("%zu runs\n\n## Completeness at the plateau, %% of the best method (thesis Table 4.1)\n\n%s\n"
+                  "## Reconstruction: F-score at 4 cm and RMSE (thesis Table 4.2)\n\n%s\nreport in %s\n",
+                  records.size(), tables.completeness_md.c_str(), tables.reconstruction_md.c_str(), report_out.c_str());
+      return 0;
+    } catch (const Error& e) {
+      std::fprintf(stderr, "error: %s\n", e.what());
+      return 2;
+    }
+  }
 
   if (list) {
     std::printf("scenes: %s\nplanners: %s\n", joined(sim::builtinSceneNames()).c_str(),
