@@ -15,6 +15,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "sim/depth_camera.hpp"
+#include "sim/grid_keys.hpp"
 #include "sim/quadrotor.hpp"
 #include "sim/scene_checks.hpp"
 #include "sim/sensor_noise.hpp"
@@ -655,20 +656,6 @@ const ReconstructionTsdf& ExplorationRun::reconstruction() const { return impl_-
 // ---------------------------------------------------------------------------------------------
 // Observable volume
 
-namespace {
-
-/// FNV-1a, 64 bits.
-struct Fnv {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  void bytes(const void* p, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 0x100000001b3ull;
-  }
-  void number(double x) { bytes(&x, sizeof x); }
-};
-
-}  // namespace
-
 std::string defaultCacheDir() {
   if (const char* d = std::getenv("VOXPLORE_CACHE_DIR"); d && *d) return d;
   if (const char* d = std::getenv("XDG_CACHE_HOME"); d && *d) return std::string(d) + "/voxplore";
@@ -753,17 +740,17 @@ void writeObservableCache(const std::string& cache_dir, const std::string& path,
 
 ObservableVolume computeObservableVolume(const Scene& scene, const TriangleMesh& mesh, double resolution_m,
                                          const std::string& cache_dir) {
-  Fnv key;
+  Fnv1a key;
   const std::uint32_t kVersion = 3;  // bump when the computation changes
   key.bytes(&kVersion, sizeof kVersion);
   if (!mesh.vertices.empty()) key.bytes(mesh.vertices.data(), mesh.vertices.size() * sizeof(Vec3f));
   if (!mesh.triangles.empty()) key.bytes(mesh.triangles.data(), mesh.triangles.size() * sizeof(mesh.triangles[0]));
   for (int a = 0; a < 3; ++a) {
-    key.number(scene.box.min_W[a]);
-    key.number(scene.box.max_W[a]);
-    key.number(scene.start.p_W[a]);
+    key.value(scene.box.min_W[a]);
+    key.value(scene.box.max_W[a]);
+    key.value(scene.start.p_W[a]);
   }
-  key.number(resolution_m);
+  key.value(resolution_m);
   char name[64];
   std::snprintf(name, sizeof name, "observable-%016llx.bin", static_cast<unsigned long long>(key.h));
   const std::string path = cache_dir.empty() ? "" : (std::filesystem::path(cache_dir) / name).string();

@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "sim/depth_camera.hpp"
+#include "sim/grid_keys.hpp"
 #include "sim/scene_checks.hpp"
 #include "voxplore/core/error.hpp"
 
@@ -24,31 +25,6 @@ void requireRange(const char* field, double v, double lo, double hi) {
     throw InvalidArgument(os.str());
   }
 }
-
-constexpr std::int64_t kOffset = 1 << 20;
-constexpr std::uint64_t kMask = (1u << 21) - 1u;
-
-std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
-  return (static_cast<std::uint64_t>(x + kOffset) & kMask) | ((static_cast<std::uint64_t>(y + kOffset) & kMask) << 21) |
-         ((static_cast<std::uint64_t>(z + kOffset) & kMask) << 42);
-}
-void unpack(std::uint64_t k, std::int64_t* x, std::int64_t* y, std::int64_t* z) {
-  *x = static_cast<std::int64_t>(k & kMask) - kOffset;
-  *y = static_cast<std::int64_t>((k >> 21) & kMask) - kOffset;
-  *z = static_cast<std::int64_t>((k >> 42) & kMask) - kOffset;
-}
-
-struct Fnv {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  void bytes(const void* p, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 0x100000001b3ull;
-  }
-  template <typename T>
-  void value(const T& v) {
-    bytes(&v, sizeof v);
-  }
-};
 
 constexpr char kMagic[8] = {'V', 'X', 'P', 'L', 'G', 'T', 'P', '1'};
 
@@ -121,7 +97,7 @@ void GroundTruthConfig::validate() const {
 GroundTruth computeGroundTruth(const Scene& scene, const TriangleMesh& mesh, const CameraConfig& camera_cfg,
                                const GroundTruthConfig& cfg, const std::string& cache_dir) {
   cfg.validate();
-  Fnv key;
+  Fnv1a key;
   const std::uint32_t kVersion = 1;
   key.value(kVersion);
   if (!mesh.vertices.empty()) key.bytes(mesh.vertices.data(), mesh.vertices.size() * sizeof(Vec3f));
@@ -194,7 +170,7 @@ GroundTruth computeGroundTruth(const Scene& scene, const TriangleMesh& mesh, con
             auto floor2 = [](std::int64_t a) { return a >= 0 ? a / 2 : -((-a + 1) / 2); };
             const std::int64_t px = floor2(x1), py = floor2(y1), pz = floor2(z1);
             const int bit = static_cast<int>((x1 - 2 * px) + 2 * (y1 - 2 * py) + 4 * (z1 - 2 * pz));
-            std::uint8_t& mask = cells[pack(px, py, pz)];
+            std::uint8_t& mask = cells[packCell(px, py, pz)];
             if (!(mask & (1u << bit))) {
               mask = static_cast<std::uint8_t>(mask | (1u << bit));
               ++added;
@@ -216,7 +192,7 @@ GroundTruth computeGroundTruth(const Scene& scene, const TriangleMesh& mesh, con
   gt.points.reserve(sorted.size());
   for (const auto& [k, mask] : sorted) {
     std::int64_t px, py, pz;
-    unpack(k, &px, &py, &pz);
+    unpackCell(k, &px, &py, &pz);
     Vec3 sum = Vec3::Zero();
     int n = 0;
     for (int b = 0; b < 8; ++b)

@@ -5,20 +5,13 @@
 #include <limits>
 #include <string>
 
+#include "sim/grid_keys.hpp"
 #include "sim/triangle_grid.hpp"
 #include "voxplore/core/error.hpp"
 
 namespace voxplore::sim {
 
 namespace {
-
-/// 21 bits per axis (offset so that ±1e6 cells fit), packed into one key.
-std::uint64_t packCell(std::int64_t x, std::int64_t y, std::int64_t z) {
-  constexpr std::int64_t kOffset = 1 << 20;
-  constexpr std::uint64_t kMask = (1u << 21) - 1u;
-  return (static_cast<std::uint64_t>(x + kOffset) & kMask) | ((static_cast<std::uint64_t>(y + kOffset) & kMask) << 21) |
-         ((static_cast<std::uint64_t>(z + kOffset) & kMask) << 42);
-}
 
 }  // namespace
 
@@ -73,8 +66,8 @@ std::uint64_t PointIndex::key(const Vec3& p) const {
                   static_cast<std::int64_t>(std::floor(p.z() / radius_)));
 }
 
-bool PointIndex::anyWithin(const Vec3& p) const {
-  if (!p.allFinite()) return false;
+template <typename F>
+void PointIndex::forEachNear(const Vec3& p, F&& fn) const {
   const std::int64_t cx = static_cast<std::int64_t>(std::floor(p.x() / radius_));
   const std::int64_t cy = static_cast<std::int64_t>(std::floor(p.y() / radius_));
   const std::int64_t cz = static_cast<std::int64_t>(std::floor(p.z() / radius_));
@@ -85,29 +78,27 @@ bool PointIndex::anyWithin(const Vec3& p) const {
         const auto it = cells_.find(packCell(cx + dx, cy + dy, cz + dz));
         if (it == cells_.end()) continue;
         for (std::uint32_t i = it->second.first; i < it->second.second; ++i)
-          if ((points_[i] - p).squaredNorm() < r2) return true;
+          if ((points_[i] - p).squaredNorm() < r2 && !fn(i)) return;
       }
-  return false;
+}
+
+bool PointIndex::anyWithin(const Vec3& p) const {
+  if (!p.allFinite()) return false;
+  bool found = false;
+  forEachNear(p, [&](std::uint32_t) { return !(found = true); });
+  return found;
 }
 
 std::size_t PointIndex::markWithin(const Vec3& p, std::vector<std::uint8_t>* marks) const {
   if (!p.allFinite()) return 0;
-  const std::int64_t cx = static_cast<std::int64_t>(std::floor(p.x() / radius_));
-  const std::int64_t cy = static_cast<std::int64_t>(std::floor(p.y() / radius_));
-  const std::int64_t cz = static_cast<std::int64_t>(std::floor(p.z() / radius_));
-  const double r2 = radius_ * radius_;
   std::size_t marked = 0;
-  for (std::int64_t dz = -1; dz <= 1; ++dz)
-    for (std::int64_t dy = -1; dy <= 1; ++dy)
-      for (std::int64_t dx = -1; dx <= 1; ++dx) {
-        const auto it = cells_.find(packCell(cx + dx, cy + dy, cz + dz));
-        if (it == cells_.end()) continue;
-        for (std::uint32_t i = it->second.first; i < it->second.second; ++i)
-          if (!(*marks)[i] && (points_[i] - p).squaredNorm() < r2) {
-            (*marks)[i] = 1;
-            ++marked;
-          }
-      }
+  forEachNear(p, [&](std::uint32_t i) {
+    if (!(*marks)[i]) {
+      (*marks)[i] = 1;
+      ++marked;
+    }
+    return true;
+  });
   return marked;
 }
 

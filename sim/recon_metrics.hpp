@@ -35,6 +35,9 @@ class PointIndex {
 
  private:
   std::uint64_t key(const Vec3& p) const;
+  /// Calls fn(i) for each indexed point i closer than the radius to p, until fn returns false.
+  template <typename F>
+  void forEachNear(const Vec3& p, F&& fn) const;
   double radius_;
   std::vector<Vec3> points_;  ///< sorted by cell
   std::unordered_map<std::uint64_t, std::pair<std::uint32_t, std::uint32_t>> cells_;  ///< begin, end

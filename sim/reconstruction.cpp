@@ -10,6 +10,7 @@
 #include <unordered_map>
 #include <thread>
 
+#include "sim/grid_keys.hpp"
 #include "voxplore/core/error.hpp"
 
 namespace voxplore::sim {
@@ -18,14 +19,6 @@ namespace {
 
 constexpr int kB = ReconstructionTsdf::kBlockEdge;
 constexpr int kBlockVoxels = kB * kB * kB;
-
-/// 21 bits per axis, offset so that negative indices fit (±1e6 blocks or voxels).
-std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
-  constexpr std::int64_t kOffset = 1 << 20;
-  constexpr std::uint64_t kMask = (1u << 21) - 1u;
-  return (static_cast<std::uint64_t>(x + kOffset) & kMask) | ((static_cast<std::uint64_t>(y + kOffset) & kMask) << 21) |
-         ((static_cast<std::uint64_t>(z + kOffset) & kMask) << 42);
-}
 
 std::int64_t floorDiv(std::int64_t a, std::int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 
@@ -59,7 +52,7 @@ struct ReconstructionTsdf::Impl {
   std::unordered_map<std::uint64_t, std::uint32_t> index;  // block key → blocks[]
 
   std::uint32_t blockAt(const Index3& b, bool create) {
-    const std::uint64_t k = pack(b.x(), b.y(), b.z());
+    const std::uint64_t k = packCell(b.x(), b.y(), b.z());
     const auto it = index.find(k);
     if (it != index.end()) return it->second;
     if (!create) return UINT32_MAX;
@@ -73,7 +66,7 @@ struct ReconstructionTsdf::Impl {
     return id;
   }
   std::uint32_t findBlock(const Index3& b) const {
-    const auto it = index.find(pack(b.x(), b.y(), b.z()));
+    const auto it = index.find(packCell(b.x(), b.y(), b.z()));
     return it == index.end() ? UINT32_MAX : it->second;
   }
   static Index3 blockOf(const Index3& v) {
@@ -220,7 +213,7 @@ TriangleMesh ReconstructionTsdf::extractMesh() const {
   TriangleMesh mesh;
   std::unordered_map<EdgeKey, std::uint32_t, EdgeHash> vertex_of_edge;
   auto vertexOn = [&](const Index3& va, float sa, const Index3& vb, float sb) {
-    std::uint64_t ka = pack(va.x(), va.y(), va.z()), kb = pack(vb.x(), vb.y(), vb.z());
+    std::uint64_t ka = packCell(va.x(), va.y(), va.z()), kb = packCell(vb.x(), vb.y(), vb.z());
     Index3 a = va, b = vb;
     float fa = sa, fb = sb;
     if (ka > kb) {  // one vertex per edge whichever cube asks
