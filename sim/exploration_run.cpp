@@ -202,7 +202,7 @@ struct ExplorationRun::Impl {
   DepthCamera depth_camera;
   DepthNoise depth_noise;
   OdometryNoise odometry_noise;
-  QuadrotorParams params = QuadrotorParams::hummingbird();
+  QuadrotorParams params;  ///< hummingbird, with the scene's collision radius
   Quadrotor quad;
   GeometricController controller;
   std::unique_ptr<ExplorationPlanner> planner;
@@ -238,8 +238,9 @@ struct ExplorationRun::Impl {
         depth_camera(mesh, camera, c.render_threads),
         depth_noise(depthNoiseConfig(c, camera), subSeed(c.seed, 1)),
         odometry_noise(odometryNoiseConfig(c), subSeed(c.seed, 2)),
-        quad(QuadrotorParams::hummingbird(), quadConfig(c)),
-        controller(QuadrotorParams::hummingbird()) {
+        params(paramsFor(s)),
+        quad(params, quadConfig(c)),
+        controller(params) {
     T_BC.linear() = R_BC_optical();
     quad.setScene(mesh);
     registerSplatPlanner();
@@ -270,7 +271,10 @@ struct ExplorationRun::Impl {
     const double r = map.resolution();
     return static_cast<double>(n) * r * r * r;
   }
-  double coverageNow() const { return observable.count > 0 ? observedM3() / (observable.count * std::pow(map.resolution(), 3)) : 0.0; }
+  double coverageNow() const {
+    const double r = map.resolution();
+    return observable.count > 0 ? observedM3() / (static_cast<double>(observable.count) * r * r * r) : 0.0;
+  }
 
   static MapConfig mapConfigOf(const Scene& s) {
     MapConfig m;
@@ -296,6 +300,11 @@ struct ExplorationRun::Impl {
     OdometryNoiseConfig n;
     n.enabled = c.odometry_noise;
     return n;
+  }
+  static QuadrotorParams paramsFor(const Scene& s) {
+    QuadrotorParams p = QuadrotorParams::hummingbird();
+    p.collision_radius_m = s.collision_radius_m;  // the scene's mav radius (DESIGN §8)
+    return p;
   }
   static QuadrotorSimConfig quadConfig(const ExplorationRunConfig& c) {
     QuadrotorSimConfig q;
