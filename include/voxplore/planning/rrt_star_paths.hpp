@@ -37,9 +37,9 @@ struct RrtStarConfig {
   /// Fraction of RRT* samples drawn in the goal ball instead of the whole box (OMPL's default).
   double goal_bias = 0.05;
   /// An invalid start (too close to an obstacle) is moved to the nearest valid point within
-  /// this distance; 0 disables the recovery. A hovering drone always is: its camera never
-  /// sees right above or under it (two unknown cones meet at the camera, vertical field
-  /// ±37°), and the nearest point 0.48 m clear of them lies 0.8 m to the side.
+  /// this distance; 0 disables the recovery. A hovering drone's start is always invalid: its
+  /// camera never sees right above or under it (two unknown cones meet at the camera, vertical
+  /// field ±37°), and the nearest point 0.48 m clear of them lies 0.8 m to the side.
   double start_recovery_radius_m = 1.0;
   /// States keep the collision radius from the faces of the map box too (the box bounds the
   /// flight, and a floor lying on its bottom face is only partly in the map).
