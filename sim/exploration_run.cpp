@@ -523,7 +523,8 @@ struct ExplorationRun::Impl {
     const std::int64_t recon_every = stepsPer("reconstruction_rate_hz", 1.0 / cfg.reconstruction_rate_hz, dt);
     const std::int64_t recall_every = stepsPer("recall_period_s", cfg.recall_period_s, dt);
     const bool scoring = cfg.reconstruction && ground_truth != nullptr;
-    if (scoring) ground_truth_index = std::make_unique<PointIndex>(downsampleMean(ground_truth->points, 0.02), 0.04);
+    // The ground truth is already one point per τ cell (GroundTruth::points).
+    if (scoring) ground_truth_index = std::make_unique<PointIndex>(ground_truth->points, 0.04);
     const double budget = cfg.time_budget_s > 0.0 ? cfg.time_budget_s : scene.time_budget_s;
     const std::int64_t k_end = static_cast<std::int64_t>(std::llround(budget / dt));
 

@@ -54,7 +54,7 @@ PointIndex::PointIndex(const std::vector<Vec3>& points, double radius_m) : radiu
   cells_.reserve(keyed.size() / 2 + 1);
   for (std::size_t i = 0; i < keyed.size();) {
     std::size_t j = i;
-    while (j < keyed.size() && keyed[j].first == keyed[i].first) points_.push_back(points[keyed[j++].second]);
+    while (j < keyed.size() && keyed[j].first == keyed[i].first) points_.push_back(points[keyed[j++].second].cast<float>());
     cells_.emplace(keyed[i].first, std::make_pair(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)));
     i = j;
   }
@@ -78,7 +78,7 @@ void PointIndex::forEachNear(const Vec3& p, F&& fn) const {
         const auto it = cells_.find(packCell(cx + dx, cy + dy, cz + dz));
         if (it == cells_.end()) continue;
         for (std::uint32_t i = it->second.first; i < it->second.second; ++i)
-          if ((points_[i] - p).squaredNorm() < r2 && !fn(i)) return;
+          if ((points_[i].cast<double>() - p).squaredNorm() < r2 && !fn(i)) return;
       }
 }
 

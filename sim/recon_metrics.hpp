@@ -27,10 +27,9 @@ class PointIndex {
   /// True if some indexed point q has |p − q| < radius (strict, as δ(r, g) < ε in eq. 3.5).
   bool anyWithin(const Vec3& p) const;
   /// Sets marks[i] = 1 for every indexed point i closer than the radius to p; returns how many
-  /// were newly marked. `marks` has size() entries (index order: points(), not the input's).
+  /// were newly marked. `marks` has size() entries (the index's own order, not the input's).
   std::size_t markWithin(const Vec3& p, std::vector<std::uint8_t>* marks) const;
   std::size_t size() const { return points_.size(); }
-  const std::vector<Vec3>& points() const { return points_; }
   double radius() const { return radius_; }
 
  private:
@@ -39,7 +38,7 @@ class PointIndex {
   template <typename F>
   void forEachNear(const Vec3& p, F&& fn) const;
   double radius_;
-  std::vector<Vec3> points_;  ///< sorted by cell
+  std::vector<Vec3f> points_;  ///< sorted by cell; single precision (µm at 100 m) halves a 20 M-point cloud
   std::unordered_map<std::uint64_t, std::pair<std::uint32_t, std::uint32_t>> cells_;  ///< begin, end
 };
 
