@@ -36,14 +36,6 @@ constexpr double kTwoPi = 6.283185307179586;
 
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-/// splitmix64 (Steele, Lea & Flood 2014): independent sub-seeds of the run seed.
-std::uint64_t subSeed(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 double yawOf(const Mat3& R_WB) { return std::atan2(R_WB(1, 0), R_WB(0, 0)); }
 
 void requireRange(const char* field, double value, double lo, double hi) {
@@ -753,13 +745,7 @@ ObservableVolume computeObservableVolume(const Scene& scene, const TriangleMesh&
   Fnv1a key;
   const std::uint32_t kVersion = 3;  // bump when the computation changes
   key.bytes(&kVersion, sizeof kVersion);
-  if (!mesh.vertices.empty()) key.bytes(mesh.vertices.data(), mesh.vertices.size() * sizeof(Vec3f));
-  if (!mesh.triangles.empty()) key.bytes(mesh.triangles.data(), mesh.triangles.size() * sizeof(mesh.triangles[0]));
-  for (int a = 0; a < 3; ++a) {
-    key.value(scene.box.min_W[a]);
-    key.value(scene.box.max_W[a]);
-    key.value(scene.start.p_W[a]);
-  }
+  addSceneGeometry(&key, scene, mesh);
   key.value(resolution_m);
   char name[64];
   std::snprintf(name, sizeof name, "observable-%016llx.bin", static_cast<unsigned long long>(key.h));

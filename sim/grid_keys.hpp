@@ -1,8 +1,10 @@
-// Small shared helpers of the simulator's sparse grids and caches.
+// Small shared helpers of the simulator: keys of sparse grid cells, cache-file keys, sub-seeds.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+
+#include "sim/scene.hpp"
 
 namespace voxplore::sim {
 
@@ -35,5 +37,24 @@ struct Fnv1a {
     bytes(&v, sizeof v);
   }
 };
+
+/// Adds what a scene's geometry caches depend on: the mesh, the box and the start.
+inline void addSceneGeometry(Fnv1a* key, const Scene& scene, const TriangleMesh& mesh) {
+  if (!mesh.vertices.empty()) key->bytes(mesh.vertices.data(), mesh.vertices.size() * sizeof(Vec3f));
+  if (!mesh.triangles.empty()) key->bytes(mesh.triangles.data(), mesh.triangles.size() * sizeof(mesh.triangles[0]));
+  for (int a = 0; a < 3; ++a) {
+    key->value(scene.box.min_W[a]);
+    key->value(scene.box.max_W[a]);
+    key->value(scene.start.p_W[a]);
+  }
+}
+
+/// splitmix64 (Steele, Lea & Flood 2014) of a seed and a stream index: independent sub-seeds.
+inline std::uint64_t subSeed(std::uint64_t seed, std::uint64_t stream) {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
 
 }  // namespace voxplore::sim

@@ -100,13 +100,7 @@ GroundTruth computeGroundTruth(const Scene& scene, const TriangleMesh& mesh, con
   Fnv1a key;
   const std::uint32_t kVersion = 1;
   key.value(kVersion);
-  if (!mesh.vertices.empty()) key.bytes(mesh.vertices.data(), mesh.vertices.size() * sizeof(Vec3f));
-  if (!mesh.triangles.empty()) key.bytes(mesh.triangles.data(), mesh.triangles.size() * sizeof(mesh.triangles[0]));
-  for (int a = 0; a < 3; ++a) {
-    key.value(scene.box.min_W[a]);
-    key.value(scene.box.max_W[a]);
-    key.value(scene.start.p_W[a]);
-  }
+  addSceneGeometry(&key, scene, mesh);
   key.value(camera_cfg.width_px);
   key.value(camera_cfg.fov_h_rad);
   key.value(camera_cfg.fov_v_rad);

@@ -7,6 +7,7 @@
 #include <thread>
 #include <vector>
 
+#include "sim/grid_keys.hpp"
 #include "voxplore/core/error.hpp"
 
 namespace voxplore::sim {
@@ -154,10 +155,7 @@ void DepthNoise::apply(const DepthImage& ideal, DepthImage* noisy) {
   // replays every frame exactly, whatever the thread count. A zero σ draws nothing.
   const std::uint64_t frame_seed = rng_();
   auto band = [&](int b) {
-    std::uint64_t z = frame_seed + 0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(b + 1);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    std::mt19937_64 g(z ^ (z >> 31));
+    std::mt19937_64 g(subSeed(frame_seed, static_cast<std::uint64_t>(b)));
     for (int v = H * b / kNoiseBands; v < H * (b + 1) / kNoiseBands; ++v) {
       float* out = noisy->row(v);
       for (int u = 0; u < W; ++u) {
