@@ -20,9 +20,11 @@ include(VoxploreWarnings)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(src/core)
+add_subdirectory(src/recon)
 add_subdirectory(src/lattice)
 add_subdirectory(src/planning)
 add_subdirectory(src/control)
+add_subdirectory(src/mission)
 add_subdirectory(sim)
 
 if(VOXPLORE_BUILD_APPS)

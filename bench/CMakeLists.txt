@@ -2,7 +2,7 @@
 find_package(octomap REQUIRED)
 
 add_executable(bench_map_update bench_map_update.cpp)
-target_link_libraries(bench_map_update PRIVATE voxplore::core voxplore::sim ${OCTOMAP_LIBRARIES})
+target_link_libraries(bench_map_update PRIVATE voxplore::core voxplore::sim_world ${OCTOMAP_LIBRARIES})
 target_include_directories(bench_map_update SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 voxplore_set_warnings(bench_map_update)
 
@@ -11,15 +11,15 @@ target_link_libraries(bench_distance_field PRIVATE voxplore::core)
 voxplore_set_warnings(bench_distance_field)
 
 add_executable(bench_lattice bench_lattice.cpp)
-target_link_libraries(bench_lattice PRIVATE voxplore::core voxplore::lattice voxplore::sim)
+target_link_libraries(bench_lattice PRIVATE voxplore::core voxplore::lattice voxplore::sim_world)
 voxplore_set_warnings(bench_lattice)
 
 
 add_executable(bench_planner bench_planner.cpp)
-target_link_libraries(bench_planner PRIVATE voxplore::planning voxplore::sim)
+target_link_libraries(bench_planner PRIVATE voxplore::planning voxplore::sim_world voxplore::sim_sensors)
 voxplore_set_warnings(bench_planner)
 
 find_package(embree 3 REQUIRED)
 add_executable(bench_sim bench_sim.cpp)
-target_link_libraries(bench_sim PRIVATE voxplore::core voxplore::control voxplore::sim embree)
+target_link_libraries(bench_sim PRIVATE voxplore::core voxplore::control voxplore::sim_sensors voxplore::sim_vehicle voxplore::sim_world embree)
 voxplore_set_warnings(bench_sim)

@@ -13,7 +13,7 @@
 #include <random>
 #include <vector>
 
-#include "sim/box_scenes.hpp"
+#include "sim/world/box_scenes.hpp"
 #include "voxplore/core/depth_integrator.hpp"
 #include "voxplore/lattice/frontier_scorer.hpp"
 #include "voxplore/lattice/permutohedral_lattice.hpp"

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/box_scenes.hpp"
+#include "sim/world/box_scenes.hpp"
 #include "voxplore/core/depth_integrator.hpp"
 
 using namespace voxplore;

@@ -15,12 +15,12 @@
 #include <string>
 #include <vector>
 
-#include "sim/box_scenes.hpp"
-#include "sim/depth_camera.hpp"
-#include "sim/mesh.hpp"
+#include "sim/world/box_scenes.hpp"
+#include "sim/sensors/depth_camera.hpp"
+#include "voxplore/recon/triangle_mesh.hpp"
 #include "voxplore/core/depth_integrator.hpp"
 #include "voxplore/planning/min_snap_trajectory.hpp"
-#include "voxplore/planning/splat_planner.hpp"
+#include "voxplore/planning/planners/splat_planner.hpp"
 
 using namespace voxplore;
 using Clock = std::chrono::steady_clock;

@@ -32,9 +32,9 @@
 #include <string>
 #include <vector>
 
-#include "sim/depth_camera.hpp"
-#include "sim/scene_generators.hpp"
-#include "sim/sensor_noise.hpp"
+#include "sim/sensors/depth_camera.hpp"
+#include "sim/world/scene_generators.hpp"
+#include "sim/sensors/sensor_noise.hpp"
 
 using namespace voxplore;
 using namespace voxplore::sim;
@@ -278,8 +278,8 @@ void cameraBench(int frames, int repeats) {
 #include <random>
 #include <vector>
 
-#include "sim/mesh.hpp"
-#include "sim/quadrotor.hpp"
+#include "voxplore/recon/triangle_mesh.hpp"
+#include "sim/vehicle/quadrotor.hpp"
 #include "voxplore/control/geometric_controller.hpp"
 
 namespace dyn {
@@ -291,14 +291,14 @@ using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Rectangle split into n1 × n2 quads (two triangles each), normal e1 × e2.
-void addTiledQuad(voxplore::sim::TriangleMesh* m, const Vec3& p0, const Vec3& e1, const Vec3& e2, int n1, int n2) {
+void addTiledQuad(voxplore::TriangleMesh* m, const Vec3& p0, const Vec3& e1, const Vec3& e2, int n1, int n2) {
   for (int i = 0; i < n1; ++i)
     for (int j = 0; j < n2; ++j) m->addQuad(p0 + e1 * (double(i) / n1) + e2 * (double(j) / n2), e1 / n1, e2 / n2);
 }
 
 // A 12 × 10 × 3 m room (inward faces tiled in ~1.5 m quads) with eight pillars and a table.
-voxplore::sim::TriangleMesh furnishedRoom() {
-  voxplore::sim::TriangleMesh m;
+voxplore::TriangleMesh furnishedRoom() {
+  voxplore::TriangleMesh m;
   const Vec3 lo(-6, -5, 0), hi(6, 5, 3);
   const Vec3 ex(12, 0, 0), ey(0, 10, 0), ez(0, 0, 3);
   addTiledQuad(&m, lo, ex, ey, 8, 7);            // floor, normal +z
@@ -364,7 +364,7 @@ void dynamicsBench(double sim_seconds) {
   const long steps = std::lround(sim_seconds / dt);
   const voxplore::QuadrotorParams params = voxplore::QuadrotorParams::hummingbird();
   const voxplore::GeometricController ctrl(params);
-  const voxplore::sim::TriangleMesh scene = furnishedRoom();
+  const voxplore::TriangleMesh scene = furnishedRoom();
   const Lemniscate ref;
 
   // 1. Full loop: reference, controller, dynamics, collision check — the SITL inner loop.
@@ -437,7 +437,7 @@ void dynamicsBench(double sim_seconds) {
   for (std::size_t k = 0; k < pts.size(); ++k) {
     double best = params.collision_radius_m;
     for (std::size_t i = 0; i < a.size(); ++i)
-      best = std::min(best, (pts[k] - voxplore::sim::closestPointOnTriangle(pts[k], a[i], b[i], c[i])).norm());
+      best = std::min(best, (pts[k] - voxplore::closestPointOnTriangle(pts[k], a[i], b[i], c[i])).norm());
     brute[k] = best;
   }
   const double brute_us = secondsSince(t1) / pts.size() * 1e6;

@@ -2,7 +2,7 @@
 include(CMakePackageConfigHelpers)
 
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/voxplore DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS voxplore_core voxplore_lattice voxplore_planning voxplore_control EXPORT voxploreTargets
+install(TARGETS voxplore_core voxplore_recon voxplore_lattice voxplore_planning voxplore_control voxplore_mission EXPORT voxploreTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}

@@ -1,29 +1,68 @@
-# voxplore::sim — simulator components: analytic box worlds, meshes, quadrotor dynamics (ODE),
-# Embree depth camera, sensor noise, scene files (YAML) with OBJ meshes and procedural
-# generators of the FLYBO scenes.
+# The simulator, by role (DESIGN §2). Each role is its own library so that a test links only
+# what it tests: the world builds without Embree or ODE.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 find_package(embree 3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
 
-add_library(voxplore_sim
-  box_world.cpp
-  box_scenes.cpp
-  mesh.cpp
-  quadrotor.cpp
-  depth_camera.cpp
-  sensor_noise.cpp
-  obj_loader.cpp
-  scene.cpp
-  scene_checks.cpp
-  scene_generators.cpp
-  exploration_run.cpp
-  reconstruction.cpp
-  recon_metrics.cpp
-  ground_truth.cpp
-  report.cpp
+# sim/world — scene files (YAML), OBJ meshes, procedural generators of the FLYBO scenes,
+# analytic box worlds, scene checks.
+add_library(voxplore_sim_world
+  world/box_world.cpp
+  world/box_scenes.cpp
+  world/obj_loader.cpp
+  world/scene.cpp
+  world/scene_checks.cpp
+  world/scene_generators.cpp
 )
-add_library(voxplore::sim ALIAS voxplore_sim)
-target_include_directories(voxplore_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(voxplore_sim PUBLIC voxplore::core voxplore::control voxplore::planning PRIVATE PkgConfig::ODE embree yaml-cpp)
-voxplore_set_warnings(voxplore_sim)
+add_library(voxplore::sim_world ALIAS voxplore_sim_world)
+target_include_directories(voxplore_sim_world PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(voxplore_sim_world PUBLIC voxplore::core voxplore::recon PRIVATE yaml-cpp)
+voxplore_set_warnings(voxplore_sim_world)
+
+# sim/sensors — the Embree depth camera, depth and odometry noise.
+add_library(voxplore_sim_sensors
+  sensors/depth_camera.cpp
+  sensors/sensor_noise.cpp
+)
+add_library(voxplore::sim_sensors ALIAS voxplore_sim_sensors)
+target_include_directories(voxplore_sim_sensors PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(voxplore_sim_sensors PUBLIC voxplore::core voxplore::recon PRIVATE embree Threads::Threads)
+voxplore_set_warnings(voxplore_sim_sensors)
+
+# sim/vehicle — the ODE quadrotor.
+add_library(voxplore_sim_vehicle
+  vehicle/quadrotor.cpp
+)
+add_library(voxplore::sim_vehicle ALIAS voxplore_sim_vehicle)
+target_include_directories(voxplore_sim_vehicle PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(voxplore_sim_vehicle PUBLIC voxplore::core voxplore::recon voxplore::control voxplore::sim_world
+                      PRIVATE PkgConfig::ODE)
+voxplore_set_warnings(voxplore_sim_vehicle)
+
+# sim/eval — observable volume, ground truth, reconstruction metrics, run outputs, reports.
+add_library(voxplore_sim_eval
+  eval/ground_truth.cpp
+  eval/observable_volume.cpp
+  eval/recon_metrics.cpp
+  eval/report.cpp
+  eval/run_outputs.cpp
+)
+add_library(voxplore::sim_eval ALIAS voxplore_sim_eval)
+target_include_directories(voxplore_sim_eval PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(voxplore_sim_eval PUBLIC voxplore::core voxplore::recon voxplore::sim_world
+                      PRIVATE voxplore::sim_sensors Threads::Threads)
+voxplore_set_warnings(voxplore_sim_eval)
+
+# sim/sitl — the lockstep run: world + sensors + vehicle + clock driving the mission.
+add_library(voxplore_sim_sitl
+  sitl/run_config.cpp
+  sitl/exploration_run.cpp
+)
+add_library(voxplore::sim_sitl ALIAS voxplore_sim_sitl)
+target_include_directories(voxplore_sim_sitl PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(voxplore_sim_sitl
+  PUBLIC voxplore::core voxplore::recon voxplore::planning voxplore::control voxplore::mission voxplore::sim_world voxplore::sim_eval
+  PRIVATE voxplore::sim_sensors voxplore::sim_vehicle yaml-cpp)
+voxplore_set_warnings(voxplore_sim_sitl)

@@ -2,19 +2,23 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One GoogleTest suite per component.
+# Each suite links only the libraries of what it tests (the core's suites link neither Embree
+# nor ODE): voxplore_add_test(name lib...).
 function(voxplore_add_test name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE voxplore::core voxplore::sim GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
   voxplore_set_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endfunction()
 
-voxplore_add_test(test_camera)
-voxplore_add_test(test_pose)
-voxplore_add_test(test_occupancy_map)
-voxplore_add_test(test_depth_integrator)
-voxplore_add_test(test_distance_field)
-voxplore_add_test(test_map_io)
+voxplore_add_test(test_camera voxplore::core)
+voxplore_add_test(test_pose voxplore::core)
+voxplore_add_test(test_occupancy_map voxplore::core)
+voxplore_add_test(test_depth_integrator voxplore::core voxplore::sim_world)
+voxplore_add_test(test_distance_field voxplore::core)
+voxplore_add_test(test_map_io voxplore::core voxplore::sim_world)
+voxplore_add_test(test_mapper voxplore::core voxplore::sim_world)
+voxplore_add_test(test_mission voxplore::mission)
 
 # An outside project links voxplore::core from an installed copy through find_package().
 add_test(NAME consumer_find_package
@@ -27,43 +31,33 @@ add_test(NAME consumer_find_package
 set_tests_properties(consumer_find_package PROPERTIES LABELS integration TIMEOUT 600)
 
 # Lattice components.
-function(voxplore_add_lattice_test name)
-  voxplore_add_test(${name})
-  target_link_libraries(${name} PRIVATE voxplore::lattice)
-endfunction()
-voxplore_add_lattice_test(test_lattice)
-voxplore_add_lattice_test(test_frontier_scorer)
-voxplore_add_lattice_test(test_goal_extractor)
+voxplore_add_test(test_lattice voxplore::lattice)
+voxplore_add_test(test_frontier_scorer voxplore::lattice)
+voxplore_add_test(test_goal_extractor voxplore::lattice)
 
 # Simulator and control components.
-voxplore_add_test(test_quadrotor)
-voxplore_add_test(test_controller)
-target_link_libraries(test_controller PRIVATE voxplore::control voxplore::planning)
+voxplore_add_test(test_quadrotor voxplore::sim_vehicle voxplore::sim_world)
+voxplore_add_test(test_controller voxplore::control voxplore::planning voxplore::sim_vehicle)
 
 # Planning components.
-voxplore_add_test(test_min_snap)
-target_link_libraries(test_min_snap PRIVATE voxplore::planning)
-voxplore_add_test(test_depth_camera)
-voxplore_add_test(test_sensor_noise)
-voxplore_add_test(test_scenes)
+voxplore_add_test(test_min_snap voxplore::planning)
+voxplore_add_test(test_depth_camera voxplore::sim_sensors voxplore::sim_world)
+voxplore_add_test(test_sensor_noise voxplore::sim_sensors)
+voxplore_add_test(test_scenes voxplore::sim_world)
 target_compile_definitions(test_scenes PRIVATE VOXPLORE_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes")
-voxplore_add_test(test_view_gain)
-target_link_libraries(test_view_gain PRIVATE voxplore::planning)
-voxplore_add_test(test_exploration_planner)
-target_link_libraries(test_exploration_planner PRIVATE voxplore::planning)
-voxplore_add_test(test_rrt_star_paths)
-target_link_libraries(test_rrt_star_paths PRIVATE voxplore::planning)
-voxplore_add_test(test_splat_planner)
-target_link_libraries(test_splat_planner PRIVATE voxplore::planning)
+voxplore_add_test(test_view_gain voxplore::planning)
+voxplore_add_test(test_exploration_planner voxplore::planning)
+voxplore_add_test(test_rrt_star_paths voxplore::planning)
+voxplore_add_test(test_splat_planner voxplore::planning voxplore::sim_world voxplore::sim_sensors)
 
 # Reconstruction and its metrics.
-voxplore_add_test(test_reconstruction)
+voxplore_add_test(test_reconstruction voxplore::recon voxplore::sim_eval voxplore::sim_sensors voxplore::sim_world)
 
-voxplore_add_test(test_report)
+voxplore_add_test(test_report voxplore::sim_eval)
 
 # Closed-loop SITL run.
-voxplore_add_test(test_exploration_run)
-target_link_libraries(test_exploration_run PRIVATE yaml-cpp)
+voxplore_add_test(test_exploration_run voxplore::sim_sitl voxplore::sim_world voxplore::sim_eval yaml-cpp)
+target_compile_definitions(test_exploration_run PRIVATE VOXPLORE_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes")
 
 # voxplore-sim command line: bad input exits non-zero saying what is wrong and what is allowed;
 # a short run writes every output, the plot included.

@@ -9,7 +9,7 @@
 #include <random>
 #include <string>
 
-#include "sim/quadrotor.hpp"
+#include "sim/vehicle/quadrotor.hpp"
 #include "voxplore/control/mixer.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/planning/min_snap_trajectory.hpp"

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "sim/box_world.hpp"
-#include "sim/depth_camera.hpp"
+#include "sim/world/box_world.hpp"
+#include "sim/sensors/depth_camera.hpp"
 #include "voxplore/core/error.hpp"
 
 using namespace voxplore;

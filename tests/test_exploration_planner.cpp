@@ -57,9 +57,14 @@ TEST(PlanningContext, ValidationNamesWhatIsWrong) {
   edf.computeFull(map);
   ctx.distance_field = &edf;
   EXPECT_NO_THROW(ctx.validate());
-  ctx.time_budget_s = 0.0;
+  ctx.budget.time_s = 0.0;
   EXPECT_THROW(ctx.validate(), InvalidArgument);
-  ctx.time_budget_s = 0.5;
+  ctx.budget.time_s = 0.5;
+  ctx.budget.max_iterations = 100000001;
+  EXPECT_THROW(ctx.validate(), InvalidArgument);
+  ctx.budget.max_iterations = 1000;
+  EXPECT_NO_THROW(ctx.validate());
+  EXPECT_TRUE(ctx.budget.deterministic());
   ctx.p_W.x() = std::nan("");
   EXPECT_THROW(ctx.validate(), InvalidArgument);
 }

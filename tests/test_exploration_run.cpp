@@ -9,9 +9,10 @@
 #include <sstream>
 #include <string>
 
-#include "sim/box_world.hpp"
-#include "sim/exploration_run.hpp"
-#include "sim/ground_truth.hpp"
+#include "sim/world/box_world.hpp"
+#include "sim/world/scene.hpp"
+#include "sim/sitl/exploration_run.hpp"
+#include "sim/eval/ground_truth.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/map_io.hpp"
 
@@ -21,27 +22,25 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// 7 × 5 × 2.5 m room with a pillar, a desk and a low cabinet.
+/// 7 × 5 × 2.5 m room with a pillar, a desk and a low cabinet: scenes/test_room.yaml, which
+/// the command line can fly too.
 struct Room {
   Scene scene;
   TriangleMesh mesh;
 };
 
-Room smallRoom() {
+/// The same room built in code: the scene file must keep describing it.
+TriangleMesh roomInCode() {
   BoxWorld w(Aabb{Vec3(-3.5, -2.5, 0.0), Vec3(3.5, 2.5, 2.5)});
   w.addSolid(Aabb{Vec3(0.8, -0.3, 0.0), Vec3(1.3, 0.2, 2.5)});    // pillar
   w.addSolid(Aabb{Vec3(-3.0, 1.4, 0.0), Vec3(-1.6, 2.2, 0.8)});   // desk
   w.addSolid(Aabb{Vec3(2.2, -2.2, 0.0), Vec3(3.2, -1.4, 1.1)});   // cabinet
+  return w.toMesh();
+}
+
+Room smallRoom() {
   Room r;
-  r.mesh = w.toMesh();
-  Scene& s = r.scene;
-  s.name = "small_room";
-  s.description = "7 x 5 x 2.5 m room with a pillar, a desk and a cabinet";
-  s.box = w.room();
-  s.start.p_W = Vec3(-1.5, -0.5, 1.2);
-  s.start.yaw_rad = 0.0;
-  s.resolution_m = 0.1;
-  s.time_budget_s = 60.0;
+  r.scene = loadScene(std::string(VOXPLORE_SCENE_DIR) + "/test_room.yaml", &r.mesh);
   return r;
 }
 
@@ -125,6 +124,20 @@ TEST(ObservableVolume, EmptyBoxRoomIsTheWholeBox) {
   EXPECT_FALSE(v.from_cache);
 }
 
+TEST(TestRoom, TheSceneFileIsTheRoomBuiltInCode) {
+  const Room room = smallRoom();
+  const TriangleMesh code = roomInCode();
+  EXPECT_EQ(room.scene.name, "test_room");
+  EXPECT_EQ(room.scene.box.min_W, Vec3(-3.5, -2.5, 0.0));
+  EXPECT_EQ(room.scene.box.max_W, Vec3(3.5, 2.5, 2.5));
+  EXPECT_EQ(room.scene.start.p_W, Vec3(-1.5, -0.5, 1.2));
+  EXPECT_EQ(room.scene.time_budget_s, 60.0);
+  ASSERT_EQ(room.mesh.vertices.size(), code.vertices.size());
+  ASSERT_EQ(room.mesh.triangles.size(), code.triangles.size());
+  for (std::size_t i = 0; i < code.vertices.size(); ++i) EXPECT_EQ(room.mesh.vertices[i], code.vertices[i]) << i;
+  for (std::size_t i = 0; i < code.triangles.size(); ++i) EXPECT_EQ(room.mesh.triangles[i], code.triangles[i]) << i;
+}
+
 TEST(ObservableVolume, SolidsAreNotObservableInsideAndTheCacheReplays) {
   const Room room = smallRoom();
   const fs::path cache = tempDir("cache");
@@ -196,7 +209,7 @@ TEST(ExplorationRun, ShortDeterministicRunReplaysExploresTheRoomAndWritesItsOutp
   EXPECT_EQ(csvRows(out_a / "recall.csv", 3), a.result.recall.size());
   EXPECT_EQ(csvRows(out_a / "trajectory.csv", 11), a.result.poses.size());
   const YAML::Node s = YAML::LoadFile((out_a / "summary.json").string());  // JSON is YAML
-  EXPECT_EQ(s["scene"].as<std::string>(), "small_room");
+  EXPECT_EQ(s["scene"].as<std::string>(), "test_room");
   EXPECT_EQ(s["planner"].as<std::string>(), "splat");
   EXPECT_EQ(s["seed"].as<int>(), 1);
   EXPECT_TRUE(s["deterministic"].as<bool>());

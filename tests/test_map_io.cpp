@@ -5,7 +5,7 @@
 #include <sstream>
 #include <string>
 
-#include "sim/box_world.hpp"
+#include "sim/world/box_world.hpp"
 #include "voxplore/core/depth_integrator.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/map_io.hpp"

@@ -1,6 +1,6 @@
 // Quadrotor dynamics (sim/quadrotor.hpp): hover, free fall, axis and sign conventions, motor
 // lag, fixed-step integration, collisions against a box-room mesh.
-#include "sim/quadrotor.hpp"
+#include "sim/vehicle/quadrotor.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-#include "sim/box_world.hpp"
+#include "sim/world/box_world.hpp"
 #include "voxplore/control/mixer.hpp"
 #include "voxplore/core/error.hpp"
 

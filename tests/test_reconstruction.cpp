@@ -5,10 +5,10 @@
 #include <random>
 #include <vector>
 
-#include "sim/box_world.hpp"
-#include "sim/recon_metrics.hpp"
-#include "sim/reconstruction.hpp"
-#include "sim/sensor_noise.hpp"
+#include "sim/world/box_world.hpp"
+#include "sim/eval/recon_metrics.hpp"
+#include "voxplore/recon/reconstruction_tsdf.hpp"
+#include "sim/sensors/sensor_noise.hpp"
 #include "voxplore/core/error.hpp"
 
 using namespace voxplore;

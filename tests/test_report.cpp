@@ -5,7 +5,7 @@
 #include <fstream>
 #include <string>
 
-#include "sim/report.hpp"
+#include "sim/eval/report.hpp"
 #include "voxplore/core/error.hpp"
 
 using namespace voxplore;

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "sim/obj_loader.hpp"
-#include "sim/scene.hpp"
-#include "sim/scene_checks.hpp"
-#include "sim/scene_generators.hpp"
+#include "sim/world/obj_loader.hpp"
+#include "sim/world/scene.hpp"
+#include "sim/world/scene_checks.hpp"
+#include "sim/world/scene_generators.hpp"
 #include "voxplore/core/error.hpp"
 
 #ifndef VOXPLORE_SCENE_DIR
@@ -353,10 +353,12 @@ TEST(SceneFile, ObjMeshesRelativeToTheFileWithCaps) {
 
 TEST(SceneRegistry, NamesAndLookup) {
   const std::vector<std::string> names = builtinSceneNames();
-  ASSERT_EQ(names.size(), 15u);
+  ASSERT_EQ(names.size(), 16u);
   EXPECT_EQ(names.front(), "maze");
   EXPECT_EQ(names[10], "powerplant");
-  EXPECT_EQ(names.back(), "powerplant_gazebo");
+  EXPECT_EQ(names[14], "powerplant_gazebo");
+  EXPECT_EQ(names.back(), "test_room");
+  EXPECT_EQ(builtinScene("test_room", kSceneDir).time_budget_s, 60.0);
   const std::string msg = errorOf<InvalidArgument>([] { builtinScene("mazee", kSceneDir); });
   EXPECT_TRUE(contains(msg, "unknown scene \"mazee\"")) << msg;
   EXPECT_TRUE(contains(msg, "maze, offices_a")) << msg;

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/sensor_noise.hpp"
+#include "sim/sensors/sensor_noise.hpp"
 #include "voxplore/core/error.hpp"
 
 using namespace voxplore;

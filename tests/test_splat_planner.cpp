@@ -1,11 +1,12 @@
 // SplatPlanner end to end on map snapshots of a maze explored by a few depth frames.
 #include <gtest/gtest.h>
 
-#include "sim/box_scenes.hpp"
-#include "sim/depth_camera.hpp"
+#include "sim/world/box_scenes.hpp"
+#include "sim/sensors/depth_camera.hpp"
 #include "voxplore/core/depth_integrator.hpp"
 #include "voxplore/core/error.hpp"
-#include "voxplore/planning/splat_planner.hpp"
+#include "voxplore/planning/builtin_planners.hpp"
+#include "voxplore/planning/planners/splat_planner.hpp"
 
 using namespace voxplore;
 
@@ -128,8 +129,8 @@ TEST(SplatPlanner, ReportsCompletionOnAFullyKnownMap) {
 }
 
 TEST(SplatPlanner, RegisteredByNameWithValidatedSettings) {
-  registerSplatPlanner();
-  registerSplatPlanner();  // idempotent
+  registerBuiltinPlanners();
+  registerBuiltinPlanners();  // idempotent
   auto p = PlannerRegistry::instance().create("splat", {{"n_scores", "5"}, {"r_thresh_m", "2.0"}});
   EXPECT_EQ(p->name(), "splat");
   EXPECT_THROW(PlannerRegistry::instance().create("splat", {{"n_scroes", "5"}}), InvalidArgument);

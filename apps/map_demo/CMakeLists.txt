@@ -1,5 +1,5 @@
 find_package(CLI11 REQUIRED)
 add_executable(voxplore-map-demo main.cpp)
-target_link_libraries(voxplore-map-demo PRIVATE voxplore::core voxplore::sim CLI11::CLI11)
+target_link_libraries(voxplore-map-demo PRIVATE voxplore::core voxplore::sim_world CLI11::CLI11)
 voxplore_set_warnings(voxplore-map-demo)
 install(TARGETS voxplore-map-demo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/box_scenes.hpp"
+#include "sim/world/box_scenes.hpp"
 #include "voxplore/core/depth_integrator.hpp"
 #include "voxplore/core/distance_field.hpp"
 #include "voxplore/core/error.hpp"

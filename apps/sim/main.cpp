@@ -12,12 +12,13 @@
 #include <string>
 #include <vector>
 
-#include "sim/exploration_run.hpp"
-#include "sim/ground_truth.hpp"
-#include "sim/report.hpp"
-#include "sim/scene.hpp"
+#include "sim/sitl/exploration_run.hpp"
+#include "sim/eval/ground_truth.hpp"
+#include "sim/eval/report.hpp"
+#include "sim/world/scene.hpp"
 #include "voxplore/core/error.hpp"
-#include "voxplore/planning/splat_planner.hpp"
+#include "voxplore/planning/builtin_planners.hpp"
+#include "voxplore/planning/planners/splat_planner.hpp"
 
 using namespace voxplore;
 namespace fs = std::filesystem;
@@ -92,7 +93,7 @@ std::string joined(const std::vector<std::string>& v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  registerSplatPlanner();
+  registerBuiltinPlanners();
   CLI::App app{"voxplore-sim: simulated autonomous exploration of a scene with a depth camera"};
   std::string scene_arg = "maze";
   std::string planner = "splat";
@@ -183,7 +184,7 @@ int main(int argc, char** argv) {
       }
     }
 
-    sim::TriangleMesh mesh;
+    TriangleMesh mesh;
     const sim::Scene scene = sim::builtinScene(scene_arg, sceneDir(), &mesh);
     if (out_dir.empty()) out_dir = "out/" + scene.name + "-" + cfg.planner + "-s" + std::to_string(cfg.seed);
     if (const std::string problem = checkWritable(out_dir); !problem.empty()) {

@@ -5,6 +5,7 @@ add_library(voxplore_core
   distance_field.cpp
   map_config.cpp
   map_io.cpp
+  mapper.cpp
   occupancy_map.cpp
   pose.cpp
 )

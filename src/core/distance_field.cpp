@@ -326,16 +326,16 @@ void DistanceField::solveBox(const OccupancyMap& map, const IndexBox& solve, con
 
 void DistanceField::computeFull(const OccupancyMap& map) {
   prepare(map);
-  dims_ = map.dims();
+  grid_ = map.grid();
   distance_m_.resize(map.numVoxels());
   IndexBox all;
-  all.max = dims_;
+  all.max = grid_.dims();
   solveBox(map, all, all);
   map_version_ = map.version();
 }
 
 void DistanceField::computeRegion(const OccupancyMap& map, const IndexBox& changed) {
-  if (empty() || map.dims() != dims_ || map.resolution() != lut_resolution_) {
+  if (empty() || map.grid() != grid_ || map.resolution() != lut_resolution_) {
     computeFull(map);
     return;
   }
@@ -346,19 +346,19 @@ void DistanceField::computeRegion(const OccupancyMap& map, const IndexBox& chang
   // (the solve box) to come out exact.
   map_version_ = map.version();
   // Clip to the grid first (also keeps the growing below from overflowing on wild boxes).
-  const IndexBox inside{changed.min.cwiseMax(Index3::Zero()), changed.max.cwiseMin(dims_)};
+  const IndexBox inside{changed.min.cwiseMax(Index3::Zero()), changed.max.cwiseMin(grid_.dims())};
   if (inside.empty()) return;
   IndexBox write;
   write.min = (inside.min.array() - w_).matrix().cwiseMax(Index3::Zero());
-  write.max = (inside.max.array() + w_).matrix().cwiseMin(dims_);
+  write.max = (inside.max.array() + w_).matrix().cwiseMin(grid_.dims());
   IndexBox solve;
   solve.min = (write.min.array() - w_).matrix().cwiseMax(Index3::Zero());
-  solve.max = (write.max.array() + w_).matrix().cwiseMin(dims_);
+  solve.max = (write.max.array() + w_).matrix().cwiseMin(grid_.dims());
   solveBox(map, solve, write);
 }
 
 void DistanceField::update(const OccupancyMap& map) {
-  if (empty() || map.dims() != dims_) {
+  if (empty() || map.grid() != grid_) {
     computeFull(map);
     return;
   }
@@ -370,7 +370,7 @@ float DistanceField::distanceAt(const OccupancyMap& map, const Vec3& p_W) const 
   // Same arithmetic as OccupancyMap::voxelAt, but range-checked before converting to int.
   const Vec3 q = (p_W - map.origin_W()) / map.resolution();
   for (int a = 0; a < 3; ++a)
-    if (!(q[a] >= 0.0 && q[a] < static_cast<double>(dims_[a]))) return 0.0f;  // also NaN
+    if (!(q[a] >= 0.0 && q[a] < static_cast<double>(grid_.dims()[a]))) return 0.0f;  // also NaN
   return distance(Index3(static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y())),
                          static_cast<int>(std::floor(q.z()))));
 }

@@ -9,34 +9,17 @@
 
 namespace voxplore {
 
-OccupancyMap::OccupancyMap(const MapConfig& config) : config_(config) {
-  config_.validate();
-  resolution_ = config_.resolution_m;
-  origin_W_ = config_.box_min_W;
-  for (int a = 0; a < 3; ++a) {
-    // The grid covers the box; a box that is not a whole number of voxels is rounded up.
-    dims_[a] = static_cast<int>(std::ceil((config_.box_max_W[a] - config_.box_min_W[a]) / resolution_ - 1e-9));
-    block_dims_[a] = (dims_[a] + kBlockEdge - 1) / kBlockEdge;
-  }
+OccupancyMap::OccupancyMap(const MapConfig& config) : config_(config), grid_(GridGeometry::covering(config)) {
+  const Index3& dims = grid_.dims();
+  for (int a = 0; a < 3; ++a) block_dims_[a] = (dims[a] + kBlockEdge - 1) / kBlockEdge;
   weight_cap_ = static_cast<std::uint32_t>(config_.weight_cap);
   inv_weight_.assign(weight_cap_ + 2, 0.0f);
   for (std::uint32_t n = 1; n < inv_weight_.size(); ++n) inv_weight_[n] = 1.0f / static_cast<float>(n);
-  voxels_.assign(static_cast<std::size_t>(dims_.x()) * dims_.y() * dims_.z(), Voxel{});
+  voxels_.assign(grid_.numVoxels(), Voxel{});
   const std::size_t nb = static_cast<std::size_t>(block_dims_.x()) * block_dims_.y() * block_dims_.z();
   block_frontiers_.assign(nb, 0);
   block_known_.assign(nb, 0);
   block_stamp_.assign(nb, 0);
-}
-
-Index3 OccupancyMap::indexOf(std::size_t linear) const {
-  const std::size_t nx = dims_.x(), ny = dims_.y();
-  return Index3(static_cast<int>(linear % nx), static_cast<int>((linear / nx) % ny), static_cast<int>(linear / (nx * ny)));
-}
-
-Index3 OccupancyMap::voxelAt(const Vec3& p_W) const {
-  const Vec3 q = (p_W - origin_W_) / resolution_;
-  return Index3(static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y())),
-                static_cast<int>(std::floor(q.z())));
 }
 
 VoxelState OccupancyMap::stateAt(const Vec3& p_W) const {
@@ -47,7 +30,8 @@ VoxelState OccupancyMap::stateAt(const Vec3& p_W) const {
 
 double OccupancyMap::exploredVolume_m3() const {
   // thesis eq. 3.3–3.4
-  return static_cast<double>(num_free_ + num_occupied_) * resolution_ * resolution_ * resolution_;
+  const double r = grid_.resolution();
+  return static_cast<double>(num_free_ + num_occupied_) * r * r * r;
 }
 
 IndexBox OccupancyMap::blockBox(std::size_t b) const {
@@ -55,7 +39,7 @@ IndexBox OccupancyMap::blockBox(std::size_t b) const {
   const Index3 bi(static_cast<int>(b % bx), static_cast<int>((b / bx) % by), static_cast<int>(b / (bx * by)));
   IndexBox box;
   box.min = bi * kBlockEdge;
-  box.max = (box.min + Index3::Constant(kBlockEdge)).cwiseMin(dims_);
+  box.max = (box.min + Index3::Constant(kBlockEdge)).cwiseMin(grid_.dims());
   return box;
 }
 
@@ -80,7 +64,7 @@ std::vector<std::size_t> OccupancyMap::frontierIndices() const {
 
 IndexBox OccupancyMap::changedRegionSince(std::uint64_t since_version) const {
   IndexBox region;
-  region.min = dims_;
+  region.min = grid_.dims();
   region.max = Index3::Zero();
   if (since_version >= version_) return IndexBox{};
   for (std::size_t b = 0; b < block_stamp_.size(); ++b) {
@@ -116,12 +100,12 @@ void OccupancyMap::changeState(std::size_t linear, VoxelState s) {
 bool OccupancyMap::computeFrontier(std::size_t i) const {
   if (voxels_[i].state != VoxelState::kUnknown) return false;
   const Index3 c = indexOf(i);
-  const std::ptrdiff_t step[3] = {1, dims_.x(), static_cast<std::ptrdiff_t>(dims_.x()) * dims_.y()};
+  const std::ptrdiff_t step[3] = {1, grid_.dims().x(), static_cast<std::ptrdiff_t>(grid_.dims().x()) * grid_.dims().y()};
   bool any_free = false;
   for (int a = 0; a < 3; ++a) {
     for (int sgn = -1; sgn <= 1; sgn += 2) {
       const int n = c[a] + sgn;
-      if (n < 0 || n >= dims_[a]) continue;
+      if (n < 0 || n >= grid_.dims()[a]) continue;
       const VoxelState s = voxels_[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + sgn * step[a])].state;
       if (s == VoxelState::kFree) {
         any_free = true;
@@ -162,7 +146,7 @@ std::size_t OccupancyMap::commitUpdate() {
   changed_.resize(n);
   if (n == 0) return 0;
   ++version_;
-  const std::ptrdiff_t step[3] = {1, dims_.x(), static_cast<std::ptrdiff_t>(dims_.x()) * dims_.y()};
+  const std::ptrdiff_t step[3] = {1, grid_.dims().x(), static_cast<std::ptrdiff_t>(grid_.dims().x()) * grid_.dims().y()};
   for (const std::size_t i : changed_) {
     // Only the changed voxel and its 6-neighbours can change their frontier flag; of the
     // neighbours only the unknown ones can be frontiers (thesis Algorithm 1, line 13).
@@ -172,7 +156,7 @@ std::size_t OccupancyMap::commitUpdate() {
     for (int a = 0; a < 3; ++a) {
       for (int sgn = -1; sgn <= 1; sgn += 2) {
         const int nc = c[a] + sgn;
-        if (nc < 0 || nc >= dims_[a]) continue;
+        if (nc < 0 || nc >= grid_.dims()[a]) continue;
         const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + sgn * step[a]);
         if (voxels_[j].state == VoxelState::kUnknown || (voxels_[j].flags & kFrontierFlag))
           setFrontierFlag(j, computeFrontier(j));

@@ -1,9 +1,11 @@
 add_library(voxplore_planning
   exploration_planner.cpp
+  builtin_planners.cpp
   min_snap_trajectory.cpp
+  path_to_trajectory.cpp
   rrt_star_paths.cpp
-  splat_planner.cpp
   view_gain.cpp
+  planners/splat_planner.cpp
 )
 add_library(voxplore::planning ALIAS voxplore_planning)
 set_target_properties(voxplore_planning PROPERTIES EXPORT_NAME planning OUTPUT_NAME voxplore_planning)

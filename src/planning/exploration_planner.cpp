@@ -19,9 +19,12 @@ void PlanningContext::validate() const {
   if (!(collision_radius_m > 0.0 && collision_radius_m < 10.0))
     throw InvalidArgument("planning context: collision_radius_m = " + std::to_string(collision_radius_m) +
                           " is out of range; allowed: (0, 10) m");
-  if (!(time_budget_s > 0.0 && time_budget_s <= 600.0))
-    throw InvalidArgument("planning context: time_budget_s = " + std::to_string(time_budget_s) +
+  if (!(budget.time_s > 0.0 && budget.time_s <= 600.0))
+    throw InvalidArgument("planning context: budget.time_s = " + std::to_string(budget.time_s) +
                           " is out of range; allowed: (0, 600] s");
+  if (budget.max_iterations > 100000000)
+    throw InvalidArgument("planning context: budget.max_iterations = " + std::to_string(budget.max_iterations) +
+                          " is out of range; allowed: 0 (time only) or [1, 1e8]");
 }
 
 PlannerRegistry& PlannerRegistry::instance() {
@@ -32,23 +35,36 @@ PlannerRegistry& PlannerRegistry::instance() {
 void PlannerRegistry::add(const std::string& name, Factory factory) {
   if (name.empty()) throw InvalidArgument("planner registry: a planner needs a name");
   if (!factory) throw InvalidArgument("planner registry: planner '" + name + "' has no factory");
+  const std::lock_guard<std::mutex> lock(mutex_);
   if (!factories_.emplace(name, std::move(factory)).second)
     throw InvalidArgument("planner registry: a planner named '" + name + "' is already registered");
 }
 
 std::unique_ptr<ExplorationPlanner> PlannerRegistry::create(const std::string& name, const PlannerParams& params) const {
-  const auto it = factories_.find(name);
-  if (it == factories_.end()) {
+  Factory factory;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = factories_.find(name);
+    if (it != factories_.end()) factory = it->second;
+  }
+  if (!factory) {
+    const std::lock_guard<std::mutex> lock(mutex_);
     std::ostringstream os;
     os << "unknown planner '" << name << "'; known planners:";
     if (factories_.empty()) os << " (none registered)";
     for (const auto& [n, f] : factories_) os << ' ' << n;
     throw InvalidArgument(os.str());
   }
-  return it->second(params);
+  return factory(params);  // outside the lock: a factory may itself use the registry
+}
+
+bool PlannerRegistry::contains(const std::string& name) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return factories_.count(name) > 0;
 }
 
 std::vector<std::string> PlannerRegistry::names() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
   std::vector<std::string> out;
   for (const auto& [n, f] : factories_) out.push_back(n);
   return out;

@@ -34,12 +34,14 @@ class DistanceField {
   /// Map version the field was last computed from.
   std::uint64_t mapVersion() const { return map_version_; }
 
-  const Index3& dims() const { return dims_; }
+  const Index3& dims() const { return grid_.dims(); }
+  /// The grid of the map it was computed from (voxel counts zero before the first computation).
+  const GridGeometry& grid() const { return grid_; }
   bool empty() const { return distance_m_.empty(); }
   /// Distance in metres of voxel `linear` (same indexing as the map).
   float distance(std::size_t linear) const { return distance_m_[linear]; }
   float distance(const Index3& ijk) const {
-    return distance_m_[(static_cast<std::size_t>(ijk.z()) * dims_.y() + ijk.y()) * dims_.x() + ijk.x()];
+    return distance_m_[(static_cast<std::size_t>(ijk.z()) * grid_.dims().y() + ijk.y()) * grid_.dims().x() + ijk.x()];
   }
   /// Distance of the voxel containing p_W; 0 outside the grid (outside is not navigable).
   float distanceAt(const OccupancyMap& map, const Vec3& p_W) const;
@@ -59,7 +61,7 @@ class DistanceField {
   };
 
   double clip_m_;
-  Index3 dims_ = Index3::Zero();
+  GridGeometry grid_;  ///< the grid it was computed on
   std::uint64_t map_version_ = 0;
   std::vector<float> distance_m_;
   // Integer limits for the current grid (see distance_field.cpp): squared distances are

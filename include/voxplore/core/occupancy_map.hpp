@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "voxplore/core/grid_geometry.hpp"
 #include "voxplore/core/map_config.hpp"
 
 namespace voxplore {
@@ -32,19 +33,6 @@ constexpr std::uint8_t kPendingFlag = 1u << 2;
 constexpr int kPendingStateShift = 3;
 constexpr std::uint8_t kPendingStateMask = 3u << kPendingStateShift;
 
-/// Integer voxel coordinates.
-using Index3 = Eigen::Vector3i;
-
-/// Inclusive-exclusive box of voxel coordinates [min, max). Empty when any max <= min.
-struct IndexBox {
-  Index3 min = Index3::Zero();
-  Index3 max = Index3::Zero();
-  bool empty() const { return (max.array() <= min.array()).any(); }
-  std::size_t count() const {
-    return empty() ? 0 : static_cast<std::size_t>(max.x() - min.x()) * (max.y() - min.y()) * (max.z() - min.z());
-  }
-};
-
 /// State of the voxel that has normalised TSDF `d` (thesis §2.4.1): occupied if |D| ≤ 1/3,
 /// free if D > 1/3, unknown behind the surface (D < -1/3, the unobservable interior).
 inline VoxelState stateFromTsdf(float d) {
@@ -64,25 +52,19 @@ class OccupancyMap {
   explicit OccupancyMap(const MapConfig& config);
 
   const MapConfig& config() const { return config_; }
-  double resolution() const { return resolution_; }
-  const Index3& dims() const { return dims_; }
+  const GridGeometry& grid() const { return grid_; }
+  double resolution() const { return grid_.resolution(); }
+  const Index3& dims() const { return grid_.dims(); }
   std::size_t numVoxels() const { return voxels_.size(); }
   /// World position of the minimum corner of voxel (0, 0, 0).
-  const Vec3& origin_W() const { return origin_W_; }
+  const Vec3& origin_W() const { return grid_.origin_W(); }
 
-  bool contains(const Index3& ijk) const {
-    return ijk.x() >= 0 && ijk.y() >= 0 && ijk.z() >= 0 && ijk.x() < dims_.x() && ijk.y() < dims_.y() &&
-           ijk.z() < dims_.z();
-  }
-  std::size_t linearIndex(const Index3& ijk) const {
-    return (static_cast<std::size_t>(ijk.z()) * dims_.y() + ijk.y()) * dims_.x() + ijk.x();
-  }
-  Index3 indexOf(std::size_t linear) const;
+  bool contains(const Index3& ijk) const { return grid_.contains(ijk); }
+  std::size_t linearIndex(const Index3& ijk) const { return grid_.linearIndex(ijk); }
+  Index3 indexOf(std::size_t linear) const { return grid_.indexOf(linear); }
   /// Voxel containing p_W (may lie outside the grid: check with contains()).
-  Index3 voxelAt(const Vec3& p_W) const;
-  Vec3 voxelCenter_W(const Index3& ijk) const {
-    return origin_W_ + (ijk.cast<double>() + Vec3::Constant(0.5)) * resolution_;
-  }
+  Index3 voxelAt(const Vec3& p_W) const { return grid_.voxelAt(p_W); }
+  Vec3 voxelCenter_W(const Index3& ijk) const { return grid_.voxelCenter_W(ijk); }
 
   const Voxel& voxel(std::size_t linear) const { return voxels_[linear]; }
   const Voxel& voxel(const Index3& ijk) const { return voxels_[linearIndex(ijk)]; }
@@ -175,9 +157,7 @@ class OccupancyMap {
   void recountAll();
 
   MapConfig config_;
-  double resolution_;
-  Vec3 origin_W_;
-  Index3 dims_;
+  GridGeometry grid_;
   Index3 block_dims_;
   std::uint32_t weight_cap_;
   std::vector<Voxel> voxels_;

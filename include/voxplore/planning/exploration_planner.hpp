@@ -8,6 +8,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,17 @@
 #include "voxplore/planning/min_snap_trajectory.hpp"
 
 namespace voxplore {
+
+/// How much a planner may spend on one iteration. The caller decides (OMPL's termination
+/// condition is the model): a wall-clock budget, and optionally a count of the planner's own
+/// units of work. With max_iterations > 0 the planner stops on counts alone and never reads a
+/// clock, so an iteration replays exactly (deterministic runs); each planner documents its
+/// unit (SplatPlanner: RRT* iterations per goal query).
+struct PlanningBudget {
+  double time_s = 0.5;            ///< compute budget of the whole iteration, (0, 600] s
+  std::size_t max_iterations = 0; ///< 0: bounded by time only; else [1, 1e8]
+  bool deterministic() const { return max_iterations > 0; }
+};
 
 /// What a planner may read for one iteration. The map and distance field are read-only and
 /// must outlive the call; the planner owns no thread and no clock.
@@ -29,7 +41,7 @@ struct PlanningContext {
   double collision_radius_m = 0.3;
   CameraConfig camera = CameraConfig::flybo();
   std::uint64_t seed = 0;          ///< every random choice of the iteration derives from it
-  double time_budget_s = 0.5;      ///< compute budget of the whole iteration
+  PlanningBudget budget;           ///< what the iteration may spend
   /// Throws InvalidArgument naming what is missing or out of range.
   void validate() const;
 };
@@ -73,6 +85,7 @@ class ExplorationPlanner {
 /// the key, the value and what is allowed). Unknown keys are errors.
 using PlannerParams = std::map<std::string, std::string>;
 
+/// Planners by name. Thread-safe: planners may be registered and created from any thread.
 class PlannerRegistry {
  public:
   using Factory = std::function<std::unique_ptr<ExplorationPlanner>(const PlannerParams&)>;
@@ -81,9 +94,12 @@ class PlannerRegistry {
   void add(const std::string& name, Factory factory);
   /// Throws InvalidArgument naming `name` and listing the known planners if it is unknown.
   std::unique_ptr<ExplorationPlanner> create(const std::string& name, const PlannerParams& params = {}) const;
+  /// Names in alphabetical order.
   std::vector<std::string> names() const;
+  bool contains(const std::string& name) const;
 
  private:
+  mutable std::mutex mutex_;
   std::map<std::string, Factory> factories_;
 };
 

@@ -1,0 +1,140 @@
+// The exploration mission (DESIGN §2 src/mission, thesis §2.5): look around just above the
+// floor, climb to the start pose, turn 360° on the spot, then explore: ask the planner where to
+// go whenever the vehicle is idle, fly its trajectories one after the other, turn on the spot
+// after a failed iteration, end after too many failures in a row, and hover when the planner
+// reports that nothing is left to see.
+//
+// The mission owns no clock and no thread: the caller passes the time of each control tick.
+// update(t, estimate) returns the reference to fly now and, when one is due, a planning
+// request; the caller runs the planner (inline in the lockstep simulator, after charging its
+// compute time to simulated time; on a thread on the drone) and hands the answer back with
+// onPlan(result, t). SplatPlanner's original loop planned only when idle: so does this one.
+//
+// The flight path never throws: once constructed, update() and onPlan() degrade to a hover at
+// the last reference and say why (endReason()).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "voxplore/control/flat_reference.hpp"
+#include "voxplore/core/camera.hpp"
+#include "voxplore/core/mapper.hpp"
+#include "voxplore/core/time.hpp"
+#include "voxplore/planning/exploration_planner.hpp"
+#include "voxplore/planning/min_snap_trajectory.hpp"
+
+namespace voxplore {
+
+struct MissionConfig {
+  TrajectoryLimits limits;            ///< v_max, a_max, yaw-rate limit of every trajectory
+  double collision_radius_m = 0.3;    ///< the vehicle's own radius (DESIGN §8: mav radius)
+  /// Clearance the planner keeps beyond the collision radius: planning_margin_voxels map
+  /// voxels plus tracking_margin_m. The field is measured between voxel centres; a voxel is
+  /// occupied when the surface passes within one voxel of its centre, so a surface can be up
+  /// to one voxel closer than the field says, plus half a voxel for where the vehicle sits in
+  /// its own voxel (decision "planner clearance").
+  double planning_margin_voxels = 1.5;  ///< [0, 5]
+  double tracking_margin_m = 0.03;      ///< [0, 0.5] m
+  /// Consecutive planner failures that end the mission, [1, 1000]; after each one the vehicle
+  /// turns once on the spot before planning again.
+  int max_failed_iterations = 8;
+  double final_hover_s = 2.0;         ///< hover after completion, [0, 600] s
+  PlanningBudget planner_budget;      ///< compute budget handed to the planner per iteration
+  CameraConfig camera = CameraConfig::flybo();  ///< what the planner's view gain assumes
+  std::uint64_t seed = 1;             ///< iteration i plans with subSeed(seed, 1000 + i)
+
+  double planningMargin(double resolution_m) const { return planning_margin_voxels * resolution_m + tracking_margin_m; }
+  /// Throws InvalidArgument naming the field, its value and the allowed range.
+  void validate() const;
+};
+
+enum class MissionPhase {
+  kIdle,        ///< not started
+  kLookAround,  ///< turning on the spot just above the floor
+  kTakeoff,     ///< climbing to the start pose
+  kSpin,        ///< turning 360° at the start pose
+  kExplore,     ///< flying the planner's trajectories
+  kPlanning,    ///< hovering until the planner answers
+  kFinalHover,  ///< exploration complete: hovering before the end
+  kDone,        ///< ended (endReason() says why)
+};
+
+/// "idle", "look-around", "takeoff", "spin", "exploring", "planning", "hovering", "done".
+const char* missionPhaseName(MissionPhase phase);
+
+/// What the mission asks of the planner: one iteration from this estimate.
+struct PlanningRequest {
+  std::size_t iteration = 0;  ///< 0, 1, 2, ... in the order of the requests
+  TimeNs t_ns = 0;            ///< when it was asked
+  Vec3 p_W = Vec3::Zero();    ///< estimated position then
+  double yaw_rad = 0.0;       ///< estimated heading then
+  std::uint64_t seed = 0;     ///< seed of the iteration
+};
+
+/// One control tick's answer.
+struct MissionOutput {
+  FlatReference reference;                  ///< fly this now
+  std::optional<PlanningRequest> planning;  ///< set on the tick a planner iteration is due
+  bool done = false;                        ///< the mission has ended: stop flying it
+};
+
+class Mission {
+ public:
+  /// Validates `config` (throws InvalidArgument).
+  explicit Mission(const MissionConfig& config);
+
+  /// Starts at time t with the vehicle at spawn_W (just above the floor, or already at the
+  /// start), facing yaw_rad. If spawn_W differs from start_W, the vehicle first looks around
+  /// where it is, then climbs to start_W; then it turns 360° and explores.
+  void start(TimeNs t, const Vec3& spawn_W, const Vec3& start_W, double yaw_rad);
+
+  /// One control tick at time t (non-decreasing) with the current pose estimate T_WB.
+  MissionOutput update(TimeNs t, const Transform& T_WB_est);
+
+  /// The planner's answer to the pending request, at time t. Returns false (and changes
+  /// nothing) when no request is pending.
+  bool onPlan(const PlanResult& result, TimeNs t);
+
+  /// The planning context of `request`: the mapper's map and distance field (which must
+  /// outlive the planner call), the limits, the collision radius with the planning margin,
+  /// the camera, the seed and the budget.
+  PlanningContext planningContext(const PlanningRequest& request, const Mapper& mapper) const;
+
+  /// Ends the mission now (the caller's reasons: time budget, collision, a failsafe).
+  void abort(const std::string& reason);
+
+  MissionPhase phase() const { return phase_; }
+  const char* phaseName() const { return missionPhaseName(phase_); }
+  bool done() const { return phase_ == MissionPhase::kDone; }
+  /// Why the mission ended or is ending: "exploration complete", "planner failed", or the
+  /// caller's reason; empty while it runs.
+  const std::string& endReason() const { return end_reason_; }
+  std::size_t iterations() const { return iterations_; }
+  int consecutiveFailures() const { return failures_; }
+  const MissionConfig& config() const { return config_; }
+
+ private:
+  void startTrajectory(MinSnapTrajectory trajectory, TimeNs t);
+  bool startSpin(const Vec3& p_W, double yaw_rad, TimeNs t);
+  void fail(const std::string& why);
+  FlatReference reference(TimeNs t) const;
+
+  MissionConfig config_;
+  MissionPhase phase_ = MissionPhase::kIdle;
+  MissionPhase phase_after_plan_ = MissionPhase::kExplore;
+  std::optional<MinSnapTrajectory> trajectory_;  ///< flown now, since trajectory_t0_
+  std::vector<MinSnapTrajectory> queued_;        ///< flown after it, in order
+  TimeNs trajectory_t0_ = 0;
+  FlatReference hold_;                           ///< hover reference when no trajectory runs
+  Vec3 start_W_ = Vec3::Zero();
+  double start_yaw_rad_ = 0.0;
+  TimeNs final_hover_end_ = 0;
+  int failures_ = 0;
+  std::size_t iterations_ = 0;
+  std::string end_reason_;
+};
+
+}  // namespace voxplore

@@ -1,0 +1,203 @@
+#include "sim/eval/ground_truth.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <unordered_map>
+
+#include "sim/sensors/depth_camera.hpp"
+#include "sim/world/cache_key.hpp"
+#include "sim/world/scene_checks.hpp"
+#include "voxplore/core/error.hpp"
+
+namespace voxplore::sim {
+
+namespace {
+
+void requireRange(const char* field, double v, double lo, double hi) {
+  if (!(v >= lo && v <= hi)) {
+    std::ostringstream os;
+    os << "ground truth: " << field << " = " << v << " is out of range; allowed: [" << lo << ", " << hi << "]";
+    throw InvalidArgument(os.str());
+  }
+}
+
+constexpr char kMagic[8] = {'V', 'X', 'P', 'L', 'G', 'T', 'P', '1'};
+
+bool readCache(const std::string& path, GroundTruth* gt) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  char magic[8];
+  std::uint64_t n = 0, viewpoints = 0, cells = 0;
+  double frac = 0.0;
+  std::uint8_t saturated = 0;
+  in.read(magic, 8);
+  in.read(reinterpret_cast<char*>(&n), sizeof n);
+  in.read(reinterpret_cast<char*>(&viewpoints), sizeof viewpoints);
+  in.read(reinterpret_cast<char*>(&cells), sizeof cells);
+  in.read(reinterpret_cast<char*>(&frac), sizeof frac);
+  in.read(reinterpret_cast<char*>(&saturated), 1);
+  if (!in || std::memcmp(magic, kMagic, 8) != 0 || n > (1ull << 32)) return false;
+  std::vector<float> xyz(3 * n);
+  in.read(reinterpret_cast<char*>(xyz.data()), static_cast<std::streamsize>(xyz.size() * sizeof(float)));
+  if (!in || in.peek() != std::char_traits<char>::eof()) return false;
+  gt->points.resize(n);
+  for (std::size_t i = 0; i < n; ++i) gt->points[i] = Vec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+  gt->viewpoints = viewpoints;
+  gt->cells_1cm = cells;
+  gt->last_batch_new_fraction = frac;
+  gt->saturated = saturated != 0;
+  return true;
+}
+
+void writeCache(const std::string& dir, const std::string& path, const GroundTruth& gt) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    const std::uint64_t n = gt.points.size(), viewpoints = gt.viewpoints, cells = gt.cells_1cm;
+    const std::uint8_t saturated = gt.saturated ? 1 : 0;
+    out.write(kMagic, 8);
+    out.write(reinterpret_cast<const char*>(&n), sizeof n);
+    out.write(reinterpret_cast<const char*>(&viewpoints), sizeof viewpoints);
+    out.write(reinterpret_cast<const char*>(&cells), sizeof cells);
+    out.write(reinterpret_cast<const char*>(&gt.last_batch_new_fraction), sizeof gt.last_batch_new_fraction);
+    out.write(reinterpret_cast<const char*>(&saturated), 1);
+    std::vector<float> xyz;
+    xyz.reserve(3 * n);
+    for (const Vec3& p : gt.points)
+      for (int a = 0; a < 3; ++a) xyz.push_back(static_cast<float>(p[a]));
+    out.write(reinterpret_cast<const char*>(xyz.data()), static_cast<std::streamsize>(xyz.size() * sizeof(float)));
+    if (!out) return;
+  }
+  std::filesystem::rename(tmp, path, ec);
+}
+
+}  // namespace
+
+void GroundTruthConfig::validate() const {
+  requireRange("cell_m", cell_m, 1e-3, 0.5);
+  requireRange("tau_m", tau_m, cell_m, 1.0);
+  if (std::abs(tau_m / cell_m - std::round(tau_m / cell_m)) > 1e-9 || std::round(tau_m / cell_m) != 2.0)
+    throw InvalidArgument("ground truth: tau_m must be twice cell_m (each τ cell holds 2 × 2 × 2 accumulation cells)");
+  requireRange("viewpoint_voxel_m", viewpoint_voxel_m, 0.05, 2.0);
+  requireRange("viewpoints_per_batch", viewpoints_per_batch, 1, 10000);
+  requireRange("max_batches", max_batches, 1, 10000);
+  requireRange("saturation_fraction", saturation_fraction, 0.0, 1.0);
+  requireRange("yaw_steps", yaw_steps, 1, 360);
+  requireRange("pixel_stride", pixel_stride, 1, 64);
+  requireRange("render_threads", render_threads, 1, 256);
+}
+
+GroundTruth computeGroundTruth(const Scene& scene, const TriangleMesh& mesh, const CameraConfig& camera_cfg,
+                               const GroundTruthConfig& cfg, const std::string& cache_dir) {
+  cfg.validate();
+  Fnv1a key;
+  const std::uint32_t kVersion = 1;
+  key.value(kVersion);
+  addSceneGeometry(&key, scene, mesh);
+  key.value(camera_cfg.width_px);
+  key.value(camera_cfg.fov_h_rad);
+  key.value(camera_cfg.fov_v_rad);
+  key.value(camera_cfg.d_max_m);
+  key.value(cfg.cell_m);
+  key.value(cfg.tau_m);
+  key.value(cfg.viewpoint_voxel_m);
+  key.value(cfg.viewpoints_per_batch);
+  key.value(cfg.max_batches);
+  key.value(cfg.saturation_fraction);
+  key.value(cfg.yaw_steps);
+  key.value(cfg.pixel_stride);
+  key.value(cfg.seed);
+  char name[64];
+  std::snprintf(name, sizeof name, "groundtruth-%016llx.bin", static_cast<unsigned long long>(key.h));
+  const std::string path = cache_dir.empty() ? "" : (std::filesystem::path(cache_dir) / name).string();
+  GroundTruth gt;
+  if (!path.empty() && readCache(path, &gt)) {
+    gt.from_cache = true;
+    return gt;
+  }
+  gt = GroundTruth{};
+
+  // Viewpoints: centres of the free voxels a drone-sized body reaches from the start.
+  SurfaceVoxels vox(scene.box, cfg.viewpoint_voxel_m);
+  vox.addMesh(mesh);
+  const FloodFill fill = floodFillFree(vox, scene.start.p_W, 1);
+  std::vector<Vec3> candidates;
+  const auto& d = vox.dims();
+  for (int k = 0; k < d[2]; ++k)
+    for (int j = 0; j < d[1]; ++j)
+      for (int i = 0; i < d[0]; ++i)
+        if (fill.reached[vox.index(i, j, k)]) candidates.push_back(vox.centre(i, j, k));
+  if (candidates.empty())
+    throw InvalidArgument("ground truth of scene '" + scene.name + "': no viewpoint reachable from the start");
+
+  const PinholeCamera camera(camera_cfg);
+  const DepthCamera renderer(mesh, camera, cfg.render_threads);
+  std::mt19937_64 rng(cfg.seed);
+  // Occupied 1 cm cells, grouped by their τ cell: a bit mask of the 8 children.
+  std::unordered_map<std::uint64_t, std::uint8_t> cells;
+  std::size_t seen = 0;
+  DepthImage depth;
+  const double c = cfg.cell_m;
+  for (int batch = 0; batch < cfg.max_batches; ++batch) {
+    std::size_t added = 0;
+    for (int n = 0; n < cfg.viewpoints_per_batch; ++n) {
+      const Vec3 p = candidates[rng() % candidates.size()];
+      ++gt.viewpoints;
+      for (int y = 0; y < cfg.yaw_steps; ++y) {
+        const Transform T_WC = cameraPose(p, 2.0 * 3.14159265358979323846 * y / cfg.yaw_steps);
+        renderer.render(T_WC, &depth);
+        for (int v = 0; v < depth.height(); v += cfg.pixel_stride)
+          for (int u = 0; u < depth.width(); u += cfg.pixel_stride) {
+            const float z = depth.at(u, v);
+            if (!(z > 0.0f)) continue;
+            const Vec3 q = T_WC * camera.backProject(u, v, z);
+            const std::int64_t x1 = static_cast<std::int64_t>(std::floor(q.x() / c));
+            const std::int64_t y1 = static_cast<std::int64_t>(std::floor(q.y() / c));
+            const std::int64_t z1 = static_cast<std::int64_t>(std::floor(q.z() / c));
+            auto floor2 = [](std::int64_t a) { return a >= 0 ? a / 2 : -((-a + 1) / 2); };
+            const std::int64_t px = floor2(x1), py = floor2(y1), pz = floor2(z1);
+            const int bit = static_cast<int>((x1 - 2 * px) + 2 * (y1 - 2 * py) + 4 * (z1 - 2 * pz));
+            std::uint8_t& mask = cells[packCell(px, py, pz)];
+            if (!(mask & (1u << bit))) {
+              mask = static_cast<std::uint8_t>(mask | (1u << bit));
+              ++added;
+            }
+          }
+      }
+    }
+    seen += added;
+    gt.last_batch_new_fraction = seen > 0 ? static_cast<double>(added) / static_cast<double>(seen) : 1.0;
+    if (batch > 0 && gt.last_batch_new_fraction < cfg.saturation_fraction) {
+      gt.saturated = true;
+      break;
+    }
+  }
+  gt.cells_1cm = seen;
+  // Mean of the occupied 1 cm cell centres of every τ cell, in a fixed order.
+  std::vector<std::pair<std::uint64_t, std::uint8_t>> sorted(cells.begin(), cells.end());
+  std::sort(sorted.begin(), sorted.end());
+  gt.points.reserve(sorted.size());
+  for (const auto& [k, mask] : sorted) {
+    std::int64_t px, py, pz;
+    unpackCell(k, &px, &py, &pz);
+    Vec3 sum = Vec3::Zero();
+    int n = 0;
+    for (int b = 0; b < 8; ++b)
+      if (mask & (1u << b)) {
+        sum += (Vec3(2 * px + (b & 1), 2 * py + ((b >> 1) & 1), 2 * pz + ((b >> 2) & 1)) + Vec3::Constant(0.5)) * c;
+        ++n;
+      }
+    gt.points.push_back(sum / n);
+  }
+  if (!path.empty()) writeCache(cache_dir, path, gt);
+  return gt;
+}
+
+}  // namespace voxplore::sim

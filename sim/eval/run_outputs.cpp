@@ -1,0 +1,180 @@
+#include "sim/eval/run_outputs.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "voxplore/core/error.hpp"
+#include "voxplore/core/map_io.hpp"
+#include "voxplore/recon/mesh_ply.hpp"
+
+namespace voxplore::sim {
+
+namespace {
+
+std::string jsonString(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+    } else {
+      o += c;
+    }
+  }
+  return o + "\"";
+}
+
+std::string num(double x) {
+  if (!std::isfinite(x)) return "null";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.9g", x);
+  return buf;
+}
+
+std::ofstream openOut(const std::filesystem::path& p) {
+  std::ofstream f(p);
+  if (!f) throw Error("cannot write " + p.string());
+  return f;
+}
+
+void closeOut(std::ofstream& f, const std::filesystem::path& p) {
+  f.close();
+  if (!f) throw Error("writing " + p.string() + " failed");
+}
+
+}  // namespace
+
+std::string summaryJson(const ExplorationRunResult& r) {
+  std::ostringstream o;
+  o << "{\n";
+  o << "  \"scene\": " << jsonString(r.scene) << ",\n";
+  o << "  \"planner\": " << jsonString(r.planner) << ",\n";
+  o << "  \"seed\": " << r.seed << ",\n";
+  o << "  \"deterministic\": " << (r.deterministic ? "true" : "false") << ",\n";
+  o << "  \"time_budget_s\": " << num(r.time_budget_s) << ",\n";
+  o << "  \"sim_duration_s\": " << num(r.sim_duration_s) << ",\n";
+  o << "  \"end_reason\": " << jsonString(r.end_reason) << ",\n";
+  o << "  \"explored_m3\": " << num(r.explored_m3) << ",\n";
+  o << "  \"observable_m3\": " << num(r.observable_m3) << ",\n";
+  o << "  \"observed_m3\": " << num(r.observed_m3) << ",\n";
+  o << "  \"coverage\": " << num(r.coverage) << ",\n";
+  o << "  \"time_to_90_s\": " << num(r.t90_s) << ",\n";
+  o << "  \"time_to_95_s\": " << num(r.t95_s) << ",\n";
+  o << "  \"time_to_99_s\": " << num(r.t99_s) << ",\n";
+  o << "  \"distance_flown_m\": " << num(r.distance_flown_m) << ",\n";
+  o << "  \"planner_iterations\": " << r.iterations << ",\n";
+  o << "  \"collisions\": " << r.collisions;
+  if (r.collisions > 0) {
+    o << ",\n  \"first_collision\": {\"t_s\": " << num(r.collision_t_s) << ", \"p_W\": [" << num(r.collision_p_W.x())
+      << ", " << num(r.collision_p_W.y()) << ", " << num(r.collision_p_W.z()) << "]}";
+  }
+  if (r.scored) {
+    const ReconstructionScore& q = r.reconstruction;
+    o << ",\n  \"reconstruction\": {\"precision\": " << num(q.precision) << ", \"recall\": " << num(q.recall)
+      << ", \"fscore\": " << num(q.fscore) << ", \"rmse_m\": " << num(q.rmse_m)
+      << ", \"reconstructed_points\": " << q.reconstructed_points << ", \"ground_truth_points\": " << q.ground_truth_points
+      << ", \"ground_truth_last_batch_new_fraction\": " << num(r.ground_truth_saturation) << "}";
+    double t90 = r.sim_duration_s;  // time to 90 % recall
+    bool reached = false;
+    for (const RecallSample& s : r.recall)
+      if (s.recall >= 0.9) {
+        t90 = s.t_s;
+        reached = true;
+        break;
+      }
+    o << ",\n  \"time_to_90_recall_s\": " << (reached ? num(t90) : std::string("null"));
+  }
+  if (!r.deterministic) {
+    o << ",\n  \"planning_compute_s\": " << num(r.planning_compute_s);
+    o << ",\n  \"wall_time_s\": " << num(r.wall_time_s);
+    o << ",\n  \"real_time_factor\": " << num(r.real_time_factor);
+  }
+  o << "\n}\n";
+  return o.str();
+}
+
+void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, const std::string& out_dir,
+                     const ReconstructionTsdf* reconstruction) {
+  namespace fs = std::filesystem;
+  const fs::path dir(out_dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir)) throw Error("cannot create output folder " + out_dir + ": " + ec.message());
+
+  {
+    const fs::path p = dir / "volume.csv";
+    std::ofstream f = openOut(p);
+    f << "t_s,explored_m3,observed_m3,distance_flown_m\n";
+    char line[128];
+    for (const VolumeSample& v : r.volume) {
+      std::snprintf(line, sizeof line, "%.3f,%.6f,%.6f,%.4f\n", v.t_s, v.explored_m3, v.observed_m3, v.distance_flown_m);
+      f << line;
+    }
+    closeOut(f, p);
+  }
+  {
+    const fs::path p = dir / "iterations.csv";
+    std::ofstream f = openOut(p);
+    f << "t_s,compute_ms,charged_s,goals,status,gain_m3,gain_per_s,trajectory_s,reason\n";
+    char line[256];
+    for (const IterationRecord& it : r.iteration_log) {
+      // Compute time is wall clock: left out of deterministic runs' replayable files.
+      std::snprintf(line, sizeof line, "%.3f,%.3f,%.3f,%zu,%s,%.6f,%.6f,%.3f,", it.t_s,
+                    r.deterministic ? 0.0 : it.compute_ms, it.charged_s, it.goals, it.status.c_str(), it.gain_m3,
+                    it.gain_per_s, it.trajectory_s);
+      std::string reason = it.reason;  // CSV-quoted
+      for (std::size_t i = 0; (i = reason.find('"', i)) != std::string::npos; i += 2) reason.insert(i, 1, '"');
+      f << line << '"' << reason << "\"\n";
+    }
+    closeOut(f, p);
+  }
+  {
+    const fs::path p = dir / "trajectory.csv";
+    std::ofstream f = openOut(p);
+    f << "t_s,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps\n";
+    char line[256];
+    for (const PoseSample& s : r.poses) {
+      std::snprintf(line, sizeof line, "%.3f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f\n", s.t_s, s.p_W.x(),
+                    s.p_W.y(), s.p_W.z(), s.q_WB.w(), s.q_WB.x(), s.q_WB.y(), s.q_WB.z(), s.v_W.x(), s.v_W.y(),
+                    s.v_W.z());
+      f << line;
+    }
+    closeOut(f, p);
+  }
+  {
+    const fs::path p = dir / "summary.json";
+    std::ofstream f = openOut(p);
+    f << summaryJson(r);
+    closeOut(f, p);
+  }
+  {
+    const fs::path p = dir / "timing.json";
+    std::ofstream f = openOut(p);
+    f << "{\n  \"wall_time_s\": " << num(r.wall_time_s) << ",\n  \"real_time_factor\": " << num(r.real_time_factor)
+      << ",\n  \"planning_compute_s\": " << num(r.planning_compute_s) << "\n}\n";
+    closeOut(f, p);
+  }
+  {
+    const fs::path p = dir / "recall.csv";
+    std::ofstream f = openOut(p);
+    f << "t_s,recall,reconstructed_points\n";
+    char line[96];
+    for (const RecallSample& s : r.recall) {
+      std::snprintf(line, sizeof line, "%.3f,%.6f,%zu\n", s.t_s, s.recall, s.reconstructed_points);
+      f << line;
+    }
+    closeOut(f, p);
+  }
+  if (reconstruction) writeMeshPly(reconstruction->extractMesh(), (dir / "reconstruction.ply").string());
+  saveMap(map, (dir / "map.vxm").string());
+  writeVoxelsPly(map, VoxelSelection::kOccupied, (dir / "occupied.ply").string());
+}
+
+}  // namespace voxplore::sim

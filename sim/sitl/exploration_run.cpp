@@ -1,0 +1,377 @@
+#include "sim/sitl/exploration_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "sim/sensors/depth_camera.hpp"
+#include "sim/sensors/sensor_noise.hpp"
+#include "sim/vehicle/quadrotor.hpp"
+#include "voxplore/control/geometric_controller.hpp"
+#include "voxplore/core/error.hpp"
+#include "voxplore/core/mapper.hpp"
+#include "voxplore/core/random.hpp"
+#include "voxplore/core/time.hpp"
+#include "voxplore/mission/mission.hpp"
+#include "voxplore/planning/builtin_planners.hpp"
+
+namespace voxplore::sim {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// The run: the simulation modules (scene, Embree camera and noise, ODE vehicle) stand in for the
+// drone's drivers; the mapper, the mission, the planner and the controller are the flight code.
+
+struct ExplorationRun::Impl {
+  Scene scene;
+  ExplorationRunConfig cfg;
+  const ObservableVolume& observable;
+  const GroundTruth* ground_truth = nullptr;
+  std::unique_ptr<PointIndex> ground_truth_index;  ///< at ε = 2τ = 4 cm
+  TriangleMesh scene_mesh;
+  ReconstructionTsdf recon;
+  double observable_m3 = 0.0;
+  PinholeCamera camera;
+  Transform T_BC = Transform::Identity();
+  Mapper mapper;
+  DepthCamera depth_camera;
+  DepthNoise depth_noise;
+  OdometryNoise odometry_noise;
+  QuadrotorParams params;  ///< hummingbird, with the scene's collision radius
+  Quadrotor quad;
+  GeometricController controller;
+  std::unique_ptr<ExplorationPlanner> planner;
+  Mission mission;
+  ExplorationRunResult result;
+
+  // The planner's answer, delivered to the mission once its charged compute time has elapsed.
+  bool thinking = false;
+  std::int64_t think_until_k = 0;
+  PlanResult pending;
+
+  Impl(const Scene& s, const TriangleMesh& mesh, const ExplorationRunConfig& c, const ObservableVolume& obs,
+       const GroundTruth* gt)
+      : scene(s),
+        cfg(c),
+        observable(obs),
+        ground_truth(gt),
+        scene_mesh(mesh),
+        recon(reconConfig(c)),
+        observable_m3(obs.total_m3),
+        camera(s.cameraConfig()),
+        mapper(mapperConfigOf(s, c), camera),
+        depth_camera(mesh, camera, c.render_threads),
+        depth_noise(depthNoiseConfig(c, camera), subSeed(c.seed, 1)),
+        odometry_noise(odometryNoiseConfig(c), subSeed(c.seed, 2)),
+        params(paramsFor(s)),
+        quad(params, quadConfig(c)),
+        controller(params),
+        mission(missionConfigOf(s, c)) {
+    T_BC.linear() = R_BC_optical();
+    quad.setScene(mesh);
+    registerBuiltinPlanners();
+    planner = PlannerRegistry::instance().create(cfg.planner, cfg.planner_params);
+    const OccupancyMap& map = mapper.map();
+    if (observable.dims[0] != map.dims().x() || observable.dims[1] != map.dims().y() ||
+        observable.dims[2] != map.dims().z() || observable.mask.size() != map.numVoxels())
+      throw InvalidArgument("observable volume of scene '" + scene.name + "' is on another grid than its map");
+  }
+
+  double dt() const { return 1.0 / cfg.dynamics_rate_hz; }
+  /// Simulated time of step k on the mission's clock.
+  TimeNs timeOf(std::int64_t k) const { return nanoseconds(static_cast<double>(k) / cfg.dynamics_rate_hz); }
+
+  /// Recall of the reconstruction now against the ground truth (eq. 3.5–3.6 at ε = 2τ).
+  RecallSample recallNow(double t_s) const {
+    RecallSample r;
+    r.t_s = t_s;
+    const std::vector<Vec3> m = downsampleMean(recon.surfacePoints(), 0.02);
+    r.reconstructed_points = m.size();
+    r.recall = recallOf(*ground_truth_index, m);
+    return r;
+  }
+
+  /// Known voxels of the map that are observable, m³.
+  double observedM3() const {
+    const OccupancyMap& map = mapper.map();
+    std::size_t n = 0;
+    const std::vector<Voxel>& v = map.voxels();
+    for (std::size_t i = 0; i < v.size(); ++i) n += observable.mask[i] & (v[i].state != VoxelState::kUnknown);
+    const double r = map.resolution();
+    return static_cast<double>(n) * r * r * r;
+  }
+  double coverageNow() const {
+    const double r = mapper.map().resolution();
+    return observable.count > 0 ? observedM3() / (static_cast<double>(observable.count) * r * r * r) : 0.0;
+  }
+
+  static MapperConfig mapperConfigOf(const Scene& s, const ExplorationRunConfig& c) {
+    MapperConfig m;
+    m.map.box_min_W = s.box.min_W;
+    m.map.box_max_W = s.box.max_W;
+    m.map.resolution_m = s.resolution_m;
+    m.edf_clip_m = c.edf_clip_m;
+    m.edf_period_s = c.edf_period_s;
+    return m;
+  }
+  static DepthNoiseConfig depthNoiseConfig(const ExplorationRunConfig& c, const PinholeCamera& cam) {
+    DepthNoiseConfig n;
+    n.enabled = c.depth_noise;
+    n.d_max_m = cam.dMax();
+    n.threads = c.render_threads;
+    return n;
+  }
+  static ReconstructionConfig reconConfig(const ExplorationRunConfig& c) {
+    ReconstructionConfig r = c.reconstruction_tsdf;
+    r.threads = c.render_threads;
+    return r;
+  }
+  static OdometryNoiseConfig odometryNoiseConfig(const ExplorationRunConfig& c) {
+    OdometryNoiseConfig n;
+    n.enabled = c.odometry_noise;
+    return n;
+  }
+  static QuadrotorParams paramsFor(const Scene& s) {
+    QuadrotorParams p = QuadrotorParams::hummingbird();
+    p.collision_radius_m = s.collision_radius_m;  // the scene's mav radius (DESIGN §8)
+    return p;
+  }
+  static QuadrotorSimConfig quadConfig(const ExplorationRunConfig& c) {
+    QuadrotorSimConfig q;
+    q.step_rate_hz = c.dynamics_rate_hz;
+    return q;
+  }
+  static MissionConfig missionConfigOf(const Scene& s, const ExplorationRunConfig& c) {
+    MissionConfig m;
+    m.limits.v_max = s.limits.v_max_mps;
+    m.limits.a_max = s.limits.a_max_mps2;
+    m.limits.yaw_rate_max = s.limits.yaw_rate_max_radps;
+    m.collision_radius_m = s.collision_radius_m;
+    m.planning_margin_voxels = c.planning_margin_voxels;
+    m.tracking_margin_m = c.tracking_margin_m;
+    m.max_failed_iterations = c.max_failed_iterations;
+    m.camera = s.cameraConfig();
+    m.seed = c.seed;
+    m.planner_budget.time_s = c.planner_time_budget_s;
+    // Deterministic mode: planners stop on counts, never on the clock.
+    if (c.deterministic) m.planner_budget.max_iterations = static_cast<std::size_t>(c.deterministic_rrt_iterations);
+    return m;
+  }
+
+  /// Take-off point: 0.8 m below the start (1.2 m above the floor in every shipped scene),
+  /// if the collision sphere is clear there with 5 cm to spare; else the start itself.
+  Vec3 spawnPoint() const {
+    const Vec3 below = scene.start.p_W - Vec3(0.0, 0.0, 0.8);
+    const double r = params.collision_radius_m;
+    if (scene.box.contains(below) && quad.distanceToScene(below, r + 1.0) > r + 0.05) return below;
+    return scene.start.p_W;
+  }
+
+  void beginMission() {
+    const Vec3 spawn_W = spawnPoint();
+    QuadrotorState s0;
+    s0.p_W = spawn_W;
+    s0.R_WB = bodyPose(Vec3::Zero(), scene.start.yaw_rad).linear();
+    s0.rotor_speeds_radps.fill(params.hoverRotorSpeedRadps());
+    quad.reset(s0, 0.0);
+    mission.start(timeOf(0), spawn_W, scene.start.p_W, scene.start.yaw_rad);
+  }
+
+  /// Runs one planner iteration for `request` at step k; the vehicle hovers meanwhile and the
+  /// answer reaches the mission after the charged time (measured, or modelled in
+  /// deterministic mode).
+  void think(std::int64_t k, const PlanningRequest& request) {
+    mapper.refreshNow();  // the planner sees the map of now
+    const PlanningContext ctx = mission.planningContext(request, mapper);
+    const Clock::time_point t0 = Clock::now();
+    pending = planner->plan(ctx);
+    const double compute_s = secondsSince(t0);
+    const double charged = cfg.deterministic ? cfg.modelled_planning_time_s : compute_s;
+    think_until_k = k + std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(charged / dt() - 1e-9)));
+    thinking = true;
+
+    IterationRecord rec;
+    rec.t_s = static_cast<double>(k) * dt();
+    rec.compute_ms = compute_s * 1e3;
+    rec.charged_s = static_cast<double>(think_until_k - k) * dt();
+    rec.goals = pending.goals_considered;
+    switch (pending.status) {
+      case PlanResult::Status::kPlanned: rec.status = "planned"; break;
+      case PlanResult::Status::kExplorationComplete: rec.status = "complete"; break;
+      case PlanResult::Status::kFailed: rec.status = "failed"; break;
+    }
+    rec.gain_m3 = pending.predicted_gain_m3;
+    rec.gain_per_s = pending.gain_per_s;
+    for (const MinSnapTrajectory& t : pending.trajectory) rec.trajectory_s += t.duration();
+    rec.reason = pending.reason;
+    result.iteration_log.push_back(rec);
+    result.planning_compute_s += compute_s;
+  }
+
+  void run(const ProgressCallback& progress) {
+    const Clock::time_point wall0 = Clock::now();
+    const double dt = this->dt();
+    const std::int64_t odo_every = stepsPerPeriod("odometry_rate_hz", 1.0 / cfg.odometry_rate_hz, dt);
+    const std::int64_t depth_every = stepsPerPeriod("depth_rate_hz", 1.0 / cfg.depth_rate_hz, dt);
+    const std::int64_t vol_every = stepsPerPeriod("volume_period_s", cfg.volume_period_s, dt);
+    const std::int64_t recon_every = stepsPerPeriod("reconstruction_rate_hz", 1.0 / cfg.reconstruction_rate_hz, dt);
+    const std::int64_t recall_every = stepsPerPeriod("recall_period_s", cfg.recall_period_s, dt);
+    const bool scoring = cfg.reconstruction && ground_truth != nullptr;
+    // The ground truth is already one point per τ cell (GroundTruth::points).
+    if (scoring) ground_truth_index = std::make_unique<PointIndex>(ground_truth->points, 0.04);
+    const double budget = cfg.time_budget_s > 0.0 ? cfg.time_budget_s : scene.time_budget_s;
+    const std::int64_t k_end = static_cast<std::int64_t>(std::llround(budget / dt));
+    const OccupancyMap& map = mapper.map();
+
+    result.scene = scene.name;
+    result.planner = cfg.planner;
+    result.seed = cfg.seed;
+    result.deterministic = cfg.deterministic;
+    result.time_budget_s = budget;
+    result.observable_m3 = observable_m3;
+
+    beginMission();
+    DepthImage ideal, noisy;
+    Transform T_WB_est = Transform::Identity();
+    Vec3 last_p = quad.state().p_W;
+    double next_progress_wall = 1.0;
+    std::int64_t k = 0;
+    for (;; ++k) {
+      const TimeNs t = timeOf(k);
+      const QuadrotorState s = quad.state();
+      Transform T_WB_true = Transform::Identity();
+      T_WB_true.linear() = s.R_WB;
+      T_WB_true.translation() = s.p_W;
+      if (k % odo_every == 0) {
+        T_WB_est = odometry_noise.apply(T_WB_true);
+        mapper.clearSphere(T_WB_est.translation(), params.collision_radius_m);
+        result.distance_flown_m += (s.p_W - last_p).norm();
+        last_p = s.p_W;
+        PoseSample ps;
+        ps.t_s = static_cast<double>(k) * dt;
+        ps.p_W = s.p_W;
+        ps.q_WB = s.q_WB();
+        ps.v_W = s.v_W;
+        result.poses.push_back(ps);
+      }
+      if (k % depth_every == 0) {
+        depth_camera.render(T_WB_true * T_BC, &ideal);
+        depth_noise.apply(ideal, &noisy);
+        mapper.integrate(noisy, T_WB_est * T_BC);
+        if (cfg.reconstruction && k % recon_every == 0) recon.integrate(noisy, camera, T_WB_est * T_BC);
+      }
+      if (scoring && k % recall_every == 0) result.recall.push_back(recallNow(static_cast<double>(k) * dt));
+      mapper.refreshIfDue(t);
+      if (k % vol_every == 0)
+        result.volume.push_back({static_cast<double>(k) * dt, map.exploredVolume_m3(), observedM3(), result.distance_flown_m});
+
+      if (k >= k_end) {
+        mission.abort("time budget");
+        break;
+      }
+      if (thinking && k >= think_until_k) {
+        thinking = false;
+        mission.onPlan(pending, t);
+      }
+      const MissionOutput cmd = mission.update(t, T_WB_est);
+      if (cmd.planning) think(k, *cmd.planning);
+      if (cmd.done) break;
+
+      MultirotorState ctrl_state = s.multirotor();
+      if (cfg.control_on_odometry) {
+        ctrl_state.p_W = T_WB_est.translation();
+        ctrl_state.R_WB = T_WB_est.linear();
+      }
+      const ControlOutput out = controller.compute(cmd.reference, ctrl_state);
+      quad.commandRotorSpeeds(out.rotor_speeds_radps);
+      if (!quad.step(dt)) {
+        mission.abort("collision");
+        result.end_reason = "collision";
+        ++k;
+        break;
+      }
+
+      if (cfg.realtime && k % odo_every == 0) {
+        const double ahead = static_cast<double>(k + 1) * dt - secondsSince(wall0);
+        if (ahead > 0.0) std::this_thread::sleep_for(std::chrono::duration<double>(ahead));
+      }
+      if (progress && k % vol_every == 0) {
+        const double wall = secondsSince(wall0);
+        if (wall >= next_progress_wall) {
+          next_progress_wall = wall + 1.0;
+          progress(RunProgress{static_cast<double>(k) * dt, map.exploredVolume_m3(), coverageNow(),
+                               static_cast<double>(k) * dt / std::max(wall, 1e-9), mission.phaseName()});
+        }
+      }
+    }
+    if (result.end_reason.empty()) result.end_reason = mission.endReason();
+
+    const double t_end = static_cast<double>(k) * dt;
+    if (result.volume.empty() || result.volume.back().t_s < t_end)
+      result.volume.push_back({t_end, map.exploredVolume_m3(), observedM3(), result.distance_flown_m});
+    result.sim_duration_s = t_end;
+    result.explored_m3 = map.exploredVolume_m3();
+    result.observed_m3 = observedM3();
+    result.coverage = coverageNow();
+    result.collisions = quad.contacts().size();
+    if (!quad.contacts().empty()) {
+      result.collision_p_W = quad.contacts().front().p_W;
+      result.collision_t_s = quad.contacts().front().t_s;
+    }
+    auto timeTo = [&](double fraction) {
+      for (const VolumeSample& v : result.volume)
+        if (v.explored_m3 >= fraction * result.explored_m3) return v.t_s;
+      return t_end;
+    };
+    result.t90_s = timeTo(0.90);
+    result.t95_s = timeTo(0.95);
+    result.t99_s = timeTo(0.99);
+    result.iterations = mission.iterations();
+    if (scoring) {
+      // The map's truth for RMSE is the scene mesh (eq. 3.10); recall etc. use the ground truth.
+      result.reconstruction = scoreReconstruction(recon.surfacePoints(), *ground_truth_index, scene_mesh);
+      result.scored = true;
+      result.ground_truth_saturation = ground_truth->last_batch_new_fraction;
+      result.ground_truth_points = ground_truth->points.size();
+      if (result.recall.empty() || result.recall.back().t_s < t_end) {
+        RecallSample last;
+        last.t_s = t_end;
+        last.recall = result.reconstruction.recall;
+        last.reconstructed_points = result.reconstruction.reconstructed_points;
+        result.recall.push_back(last);
+      }
+    }
+    result.wall_time_s = secondsSince(wall0);
+    result.real_time_factor = t_end / std::max(result.wall_time_s, 1e-9);
+    if (progress)
+      progress(RunProgress{t_end, result.explored_m3, result.coverage, result.real_time_factor, "done"});
+  }
+};
+
+ExplorationRun::ExplorationRun(const Scene& scene, const TriangleMesh& mesh, const ExplorationRunConfig& config,
+                               const ObservableVolume& observable, const GroundTruth* ground_truth) {
+  config.validate();
+  impl_ = std::make_unique<Impl>(scene, mesh, config, observable, ground_truth);
+}
+
+ExplorationRun::~ExplorationRun() = default;
+
+const ExplorationRunResult& ExplorationRun::run(const ProgressCallback& progress) {
+  if (!impl_->result.end_reason.empty()) throw InvalidArgument("ExplorationRun::run() may be called only once");
+  impl_->run(progress);
+  return impl_->result;
+}
+
+const ExplorationRunResult& ExplorationRun::result() const { return impl_->result; }
+const OccupancyMap& ExplorationRun::map() const { return impl_->mapper.map(); }
+const ReconstructionTsdf& ExplorationRun::reconstruction() const { return impl_->recon; }
+
+}  // namespace voxplore::sim

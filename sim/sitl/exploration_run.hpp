@@ -1,0 +1,64 @@
+// Closed-loop software-in-the-loop exploration run (DESIGN §5, thesis §3.4): the quadrotor
+// (ODE) flies a scene under the geometric controller, the Embree depth camera and the noise
+// models feed the occupancy map, and an exploration planner picks where to go next.
+//
+// Lockstep, on one integer clock of dynamics steps (default 1 kHz): control every step,
+// odometry at 100 Hz, depth at 20 Hz, distance field refresh every 0.5 s, explored volume
+// sampled every 100 ms. The planner runs when the drone is idle, as SplatPlanner's original
+// loop did; its compute time is charged to simulated time while the drone hovers (measured,
+// or a fixed modelled time in deterministic mode so a run replays bit for bit).
+//
+// Mission: take off from just above the floor to the scene's start pose, turn 360° on the
+// spot, explore until the planner reports completion or the time budget ends, then hover
+// (2 s after completion). A contact of the collision sphere with the scene ends the run as failed.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "sim/eval/ground_truth.hpp"
+#include "sim/eval/observable_volume.hpp"
+#include "sim/eval/run_outputs.hpp"
+#include "sim/sitl/run_config.hpp"
+#include "sim/world/scene.hpp"
+#include "voxplore/core/occupancy_map.hpp"
+#include "voxplore/recon/reconstruction_tsdf.hpp"
+
+namespace voxplore::sim {
+
+/// Progress report, called about once per wall second (and once at the end).
+struct RunProgress {
+  double t_s = 0.0;
+  double explored_m3 = 0.0;
+  double coverage = 0.0;           ///< observed / observable
+  double real_time_factor = 0.0;
+  std::string phase;
+};
+using ProgressCallback = std::function<void(const RunProgress&)>;
+
+/// One run. Construct, call run() once, then read the result and the final map.
+class ExplorationRun {
+ public:
+  /// Validates the config, the scene and the planner name (InvalidArgument listing the known
+  /// planners). `observable` is the scene's observable volume (computeObservableVolume) on
+  /// the map grid of the scene (InvalidArgument if its grid differs). `ground_truth` (may be
+  /// null: no reconstruction scores) must outlive the run.
+  ExplorationRun(const Scene& scene, const TriangleMesh& mesh, const ExplorationRunConfig& config,
+                 const ObservableVolume& observable, const GroundTruth* ground_truth = nullptr);
+  ~ExplorationRun();
+  ExplorationRun(const ExplorationRun&) = delete;
+  ExplorationRun& operator=(const ExplorationRun&) = delete;
+
+  const ExplorationRunResult& run(const ProgressCallback& progress = {});
+  const ExplorationRunResult& result() const;
+  const voxplore::OccupancyMap& map() const;
+  const ReconstructionTsdf& reconstruction() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+
+}  // namespace voxplore::sim

@@ -1,0 +1,148 @@
+#include "sim/sitl/run_config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "voxplore/core/error.hpp"
+
+namespace voxplore::sim {
+
+namespace {
+void requireRange(const char* field, double value, double lo, double hi) {
+  if (!(value >= lo && value <= hi)) {
+    std::ostringstream os;
+    os << "run config: " << field << " = " << value << " is out of range; allowed: [" << lo << ", " << hi << "]";
+    throw InvalidArgument(os.str());
+  }
+}
+
+}  // namespace
+
+std::int64_t stepsPerPeriod(const char* field, double period_s, double step_s) {
+  const double n = period_s / step_s;
+  const double rounded = std::round(n);
+  if (rounded < 1.0 || std::abs(n - rounded) > 1e-6 * std::max(1.0, rounded)) {
+    std::ostringstream os;
+    os << "run config: " << field << " gives a period of " << period_s << " s, which is not a whole number of "
+       << step_s << " s dynamics steps";
+    throw InvalidArgument(os.str());
+  }
+  return static_cast<std::int64_t>(rounded);
+}
+
+void ExplorationRunConfig::validate() const {
+  if (!(time_budget_s == 0.0 || (time_budget_s > 0.0 && time_budget_s <= 1e6)))
+    throw InvalidArgument("run config: time_budget_s = " + std::to_string(time_budget_s) +
+                          " is out of range; allowed: (0, 1e6] s, or 0 for the scene's budget");
+  if (planner.empty()) throw InvalidArgument("run config: planner name is empty");
+  requireRange("modelled_planning_time_s", modelled_planning_time_s, 1e-3, 10.0);
+  requireRange("deterministic_rrt_iterations", deterministic_rrt_iterations, 1, 1e6);
+  requireRange("dynamics_rate_hz", dynamics_rate_hz, 500.0, 10000.0);
+  requireRange("odometry_rate_hz", odometry_rate_hz, 1.0, dynamics_rate_hz);
+  requireRange("depth_rate_hz", depth_rate_hz, 0.1, 200.0);
+  requireRange("edf_period_s", edf_period_s, 1e-3, 60.0);
+  requireRange("volume_period_s", volume_period_s, 1e-3, 60.0);
+  requireRange("planning_margin_voxels", planning_margin_voxels, 0.0, 5.0);
+  requireRange("tracking_margin_m", tracking_margin_m, 0.0, 0.5);
+  requireRange("edf_clip_m", edf_clip_m, 0.05, 10.0);
+  requireRange("planner_time_budget_s", planner_time_budget_s, 1e-3, 60.0);
+  requireRange("render_threads", render_threads, 1, 256);
+  requireRange("max_failed_iterations", max_failed_iterations, 1, 1000);
+  requireRange("reconstruction_rate_hz", reconstruction_rate_hz, 0.1, depth_rate_hz);
+  requireRange("recall_period_s", recall_period_s, 0.1, 1e6);
+  reconstruction_tsdf.validate();
+  if (reconstruction) {
+    const double ratio = depth_rate_hz / reconstruction_rate_hz;
+    if (std::abs(ratio - std::round(ratio)) > 1e-9)
+      throw InvalidArgument("run config: reconstruction_rate_hz = " + std::to_string(reconstruction_rate_hz) +
+                            " must divide depth_rate_hz = " + std::to_string(depth_rate_hz));
+  }
+  const double step = 1.0 / dynamics_rate_hz;
+  stepsPerPeriod("odometry_rate_hz", 1.0 / odometry_rate_hz, step);
+  stepsPerPeriod("depth_rate_hz", 1.0 / depth_rate_hz, step);
+  stepsPerPeriod("edf_period_s", edf_period_s, step);
+  stepsPerPeriod("volume_period_s", volume_period_s, step);
+  stepsPerPeriod("recall_period_s", recall_period_s, step);
+}
+
+ExplorationRunConfig loadRunConfig(const std::string& yaml_path, const ExplorationRunConfig& base) {
+  std::ifstream in(yaml_path);
+  if (!in) throw FormatError(yaml_path + ": cannot open the run config file");
+  std::stringstream text;
+  text << in.rdbuf();
+  YAML::Node root;
+  try {
+    root = YAML::Load(text.str());
+  } catch (const YAML::Exception& e) {
+    throw FormatError(yaml_path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  ExplorationRunConfig c = base;
+  if (root.IsNull()) return c;
+  if (!root.IsMap()) throw FormatError(yaml_path + ": the run config must be a map of settings");
+  auto where = [&](const YAML::Node& n) {
+    return yaml_path + (n.Mark().is_null() ? std::string() : ":" + std::to_string(n.Mark().line + 1));
+  };
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    auto as = [&](auto* out, const char* type) {
+      using T = std::remove_pointer_t<decltype(out)>;
+      try {
+        if (!v.IsScalar()) throw YAML::Exception(v.Mark(), "not a scalar");
+        *out = v.as<T>();
+      } catch (const YAML::Exception&) {
+        throw FormatError(where(v) + ": " + key + " must be " + type);
+      }
+    };
+    if (key == "seed") as(&c.seed, "an unsigned integer");
+    else if (key == "time_budget_s") as(&c.time_budget_s, "a number (seconds)");
+    else if (key == "planner") as(&c.planner, "a planner name");
+    else if (key == "deterministic") as(&c.deterministic, "true or false");
+    else if (key == "modelled_planning_time_s") as(&c.modelled_planning_time_s, "a number (seconds)");
+    else if (key == "deterministic_rrt_iterations") as(&c.deterministic_rrt_iterations, "an integer");
+    else if (key == "dynamics_rate_hz") as(&c.dynamics_rate_hz, "a number (Hz)");
+    else if (key == "odometry_rate_hz") as(&c.odometry_rate_hz, "a number (Hz)");
+    else if (key == "depth_rate_hz") as(&c.depth_rate_hz, "a number (Hz)");
+    else if (key == "edf_period_s") as(&c.edf_period_s, "a number (seconds)");
+    else if (key == "volume_period_s") as(&c.volume_period_s, "a number (seconds)");
+    else if (key == "depth_noise") as(&c.depth_noise, "true or false");
+    else if (key == "odometry_noise") as(&c.odometry_noise, "true or false");
+    else if (key == "control_on_odometry") as(&c.control_on_odometry, "true or false");
+    else if (key == "planning_margin_voxels") as(&c.planning_margin_voxels, "a number (voxels)");
+    else if (key == "tracking_margin_m") as(&c.tracking_margin_m, "a number (metres)");
+    else if (key == "edf_clip_m") as(&c.edf_clip_m, "a number (metres)");
+    else if (key == "planner_time_budget_s") as(&c.planner_time_budget_s, "a number (seconds)");
+    else if (key == "render_threads") as(&c.render_threads, "an integer");
+    else if (key == "max_failed_iterations") as(&c.max_failed_iterations, "an integer");
+    else if (key == "reconstruction") as(&c.reconstruction, "true or false");
+    else if (key == "reconstruction_rate_hz") as(&c.reconstruction_rate_hz, "a number (Hz)");
+    else if (key == "recall_period_s") as(&c.recall_period_s, "a number (seconds)");
+    else if (key == "planner_params") {
+      if (!v.IsMap()) throw FormatError(where(v) + ": planner_params must be a map of planner settings");
+      for (const auto& p : v) {
+        if (!p.second.IsScalar())
+          throw FormatError(where(p.second) + ": planner_params." + p.first.as<std::string>() + " must be a scalar");
+        c.planner_params[p.first.as<std::string>()] = p.second.as<std::string>();
+      }
+    } else {
+      throw FormatError(where(kv.first) + ": unknown key '" + key +
+                        "'; allowed: seed, time_budget_s, planner, planner_params, deterministic, "
+                        "modelled_planning_time_s, deterministic_rrt_iterations, dynamics_rate_hz, odometry_rate_hz, "
+                        "depth_rate_hz, edf_period_s, volume_period_s, depth_noise, odometry_noise, "
+                        "control_on_odometry, planning_margin_voxels, tracking_margin_m, edf_clip_m, planner_time_budget_s, render_threads, "
+                        "max_failed_iterations, reconstruction, reconstruction_rate_hz, recall_period_s");
+    }
+  }
+  try {
+    c.validate();
+  } catch (const InvalidArgument& e) {
+    throw FormatError(yaml_path + ": " + e.what());
+  }
+  return c;
+}
+
+}  // namespace voxplore::sim

@@ -1,0 +1,264 @@
+// The mission state machine: phases, planning requests and answers, failure counting, the
+// final hover, aborts, the planning context, and its settings.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "voxplore/core/error.hpp"
+#include "voxplore/core/random.hpp"
+#include "voxplore/mission/mission.hpp"
+
+using namespace voxplore;
+
+namespace {
+
+constexpr TimeNs kMs = 1000000;  // one millisecond in ns
+
+Transform poseAt(const Vec3& p, double yaw = 0.0) { return bodyPose(p, yaw); }
+
+/// Steps the mission at 1 kHz from t until it asks for a plan (or `limit_ms` pass); the
+/// estimate follows the reference exactly. Returns the request time or -1.
+TimeNs runUntilRequest(Mission& m, TimeNs* t, PlanningRequest* req, int limit_ms = 60000) {
+  for (int i = 0; i < limit_ms; ++i, *t += kMs) {
+    const MissionOutput out = m.update(*t, poseAt(Vec3(0, 0, 1), 0.0));
+    if (out.planning) {
+      *req = *out.planning;
+      return *t;
+    }
+    if (out.done) return -1;
+  }
+  return -1;
+}
+
+PlanResult planned(const Vec3& from, const Vec3& to, const TrajectoryLimits& lim) {
+  PlanResult r;
+  r.status = PlanResult::Status::kPlanned;
+  r.trajectory.push_back(MinSnapTrajectory::plan({from, to}, {0.0, 0.0}, lim));
+  return r;
+}
+
+PlanResult withStatus(PlanResult::Status s) {
+  PlanResult r;
+  r.status = s;
+  return r;
+}
+
+}  // namespace
+
+TEST(Mission, LooksAroundClimbsSpinsThenAsksForAPlan) {
+  MissionConfig cfg;
+  cfg.seed = 7;
+  Mission m(cfg);
+  EXPECT_EQ(m.phase(), MissionPhase::kIdle);
+  const Vec3 spawn(0, 0, 0.4), start(0, 0, 1.2);
+  m.start(0, spawn, start, 0.5);
+  EXPECT_EQ(m.phase(), MissionPhase::kLookAround);
+  MissionOutput out = m.update(0, poseAt(spawn));
+  EXPECT_FALSE(out.planning);
+  EXPECT_EQ(out.reference.p_W, spawn);
+  EXPECT_DOUBLE_EQ(out.reference.yaw_rad, 0.5);
+
+  // The look-around is a full turn on the spot; then the climb; then the spin at the start.
+  TimeNs t = 0;
+  bool saw_takeoff = false, saw_spin = false;
+  double max_z = 0.0;
+  for (; t < 120000 * kMs; t += kMs) {
+    out = m.update(t, poseAt(Vec3(0, 0, 1)));
+    max_z = std::max(max_z, out.reference.p_W.z());
+    saw_takeoff |= m.phase() == MissionPhase::kTakeoff;
+    saw_spin |= m.phase() == MissionPhase::kSpin;
+    if (m.phase() == MissionPhase::kLookAround) EXPECT_NEAR((out.reference.p_W - spawn).norm(), 0.0, 1e-9);
+    if (out.planning) break;
+  }
+  EXPECT_TRUE(saw_takeoff);
+  EXPECT_TRUE(saw_spin);
+  ASSERT_TRUE(out.planning);
+  EXPECT_NEAR(max_z, 1.2, 1e-6);
+  EXPECT_EQ(m.phase(), MissionPhase::kPlanning);
+  EXPECT_EQ(out.planning->iteration, 0u);
+  EXPECT_EQ(out.planning->seed, subSeed(7, 1000));
+  EXPECT_EQ(out.planning->t_ns, t);
+  EXPECT_EQ(out.planning->p_W, Vec3(0, 0, 1));
+  // While the planner thinks the vehicle hovers where the spin ended, facing the start yaw
+  // plus a full turn.
+  const MissionOutput wait = m.update(t + 100 * kMs, poseAt(Vec3(0, 0, 1)));
+  EXPECT_FALSE(wait.planning);
+  EXPECT_NEAR((wait.reference.p_W - start).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(std::remainder(wait.reference.yaw_rad - 0.5, 2.0 * M_PI), 0.0, 1e-9);
+  EXPECT_EQ(wait.reference.v_W, Vec3::Zero());
+}
+
+TEST(Mission, FliesThePlanThenAsksAgain) {
+  MissionConfig cfg;
+  Mission m(cfg);
+  const Vec3 start(0, 0, 1.2);
+  m.start(0, start, start, 0.0);  // already at the start: no look-around
+  EXPECT_EQ(m.phase(), MissionPhase::kTakeoff);
+  TimeNs t = 0;
+  PlanningRequest req;
+  ASSERT_GE(runUntilRequest(m, &t, &req), 0);
+  // "Planned" with no trajectory to fly counts as a failure: the vehicle turns on the spot.
+  ASSERT_TRUE(m.onPlan(withStatus(PlanResult::Status::kPlanned), t));
+  EXPECT_EQ(m.phase(), MissionPhase::kExplore);
+  EXPECT_EQ(m.consecutiveFailures(), 1);
+
+  ASSERT_GE(runUntilRequest(m, &t, &req), 0);  // after the turn on the spot
+  EXPECT_EQ(req.iteration, 1u);
+  const Vec3 goal(2, 0, 1.2);
+  const PlanResult plan = planned(start, goal, cfg.limits);
+  const double duration = plan.trajectory.front().duration();
+  ASSERT_TRUE(m.onPlan(plan, t));
+  EXPECT_EQ(m.consecutiveFailures(), 0);
+  const TimeNs t_plan = t;
+  MissionOutput mid = m.update(t + nanoseconds(0.5 * duration), poseAt(start));
+  EXPECT_FALSE(mid.planning);
+  EXPECT_GT(mid.reference.v_W.x(), 0.1);
+  EXPECT_NEAR(mid.reference.p_W.x(), 1.0, 1e-6);  // rest to rest, symmetric
+  t += kMs;
+  ASSERT_GE(runUntilRequest(m, &t, &req), 0);
+  EXPECT_EQ(req.iteration, 2u);
+  // The next request comes on the first tick at or after the trajectory's end.
+  EXPECT_GE(secondsBetween(t_plan, t), duration);
+  EXPECT_LT(secondsBetween(t_plan, t), duration + 2e-3);
+  const MissionOutput hold = m.update(t, poseAt(goal));
+  EXPECT_NEAR((hold.reference.p_W - goal).norm(), 0.0, 1e-9);
+}
+
+TEST(Mission, TooManyFailuresInARowEndIt) {
+  MissionConfig cfg;
+  cfg.max_failed_iterations = 3;
+  Mission m(cfg);
+  const Vec3 start(0, 0, 1.2);
+  m.start(0, start, start, 0.0);
+  TimeNs t = 0;
+  PlanningRequest req;
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_GE(runUntilRequest(m, &t, &req), 0);
+    ASSERT_TRUE(m.onPlan(withStatus(PlanResult::Status::kFailed), t));
+    EXPECT_FALSE(m.done());
+    EXPECT_EQ(m.consecutiveFailures(), i + 1);
+  }
+  ASSERT_GE(runUntilRequest(m, &t, &req), 0);
+  ASSERT_TRUE(m.onPlan(withStatus(PlanResult::Status::kFailed), t));
+  EXPECT_TRUE(m.done());
+  EXPECT_EQ(m.endReason(), "planner failed");
+  EXPECT_TRUE(m.update(t + kMs, poseAt(start)).done);
+  EXPECT_EQ(m.iterations(), 3u);
+}
+
+TEST(Mission, CompletionHoversThenEnds) {
+  MissionConfig cfg;
+  cfg.final_hover_s = 2.0;
+  Mission m(cfg);
+  const Vec3 start(1, 2, 1.2);
+  m.start(0, start, start, 0.0);
+  TimeNs t = 0;
+  PlanningRequest req;
+  ASSERT_GE(runUntilRequest(m, &t, &req), 0);
+  ASSERT_TRUE(m.onPlan(withStatus(PlanResult::Status::kExplorationComplete), t));
+  EXPECT_EQ(m.phase(), MissionPhase::kFinalHover);
+  EXPECT_EQ(m.endReason(), "exploration complete");
+  const TimeNs t_done = t;
+  EXPECT_FALSE(m.update(t_done + 1999 * kMs, poseAt(start)).done);
+  const MissionOutput last = m.update(t_done + 2000 * kMs, poseAt(start));
+  EXPECT_TRUE(last.done);
+  EXPECT_NEAR((last.reference.p_W - start).norm(), 0.0, 1e-9);
+  // The time budget ending later keeps the reason.
+  m.abort("time budget");
+  EXPECT_EQ(m.endReason(), "exploration complete");
+}
+
+TEST(Mission, AnswersWithoutARequestAndBrokenEstimatesAreIgnored) {
+  Mission m{MissionConfig{}};
+  EXPECT_FALSE(m.onPlan(withStatus(PlanResult::Status::kFailed), 0));  // not started
+  const Vec3 start(0, 0, 1.2);
+  m.start(0, start, start, 0.0);
+  EXPECT_FALSE(m.onPlan(withStatus(PlanResult::Status::kFailed), 0));  // nothing asked
+  TimeNs t = 0;
+  PlanningRequest req;
+  ASSERT_GE(runUntilRequest(m, &t, &req), 0);
+  ASSERT_TRUE(m.onPlan(withStatus(PlanResult::Status::kFailed), t));
+  // Through the turn on the spot, then with a NaN estimate: no request, a hover.
+  t += kMs;
+  for (int i = 0; i < 60000; ++i, t += kMs) {
+    const MissionOutput out = m.update(t, poseAt(Vec3(NAN, 0, 1)));
+    EXPECT_FALSE(out.planning);
+    EXPECT_TRUE(out.reference.allFinite());
+  }
+  EXPECT_EQ(m.phase(), MissionPhase::kExplore);
+  const MissionOutput ok = m.update(t, poseAt(start));
+  EXPECT_TRUE(ok.planning);
+}
+
+TEST(Mission, AbortEndsAtOnce) {
+  Mission m{MissionConfig{}};
+  const Vec3 spawn(0, 0, 0.4), start(0, 0, 1.2);
+  m.start(0, spawn, start, 0.0);
+  m.update(0, poseAt(spawn));
+  m.abort("collision");
+  EXPECT_TRUE(m.done());
+  EXPECT_EQ(m.endReason(), "collision");
+  const MissionOutput out = m.update(kMs, poseAt(spawn));
+  EXPECT_TRUE(out.done);
+  EXPECT_TRUE(out.reference.allFinite());
+  // A non-finite start pose is refused without throwing.
+  Mission bad{MissionConfig{}};
+  bad.start(0, Vec3(NAN, 0, 0), start, 0.0);
+  EXPECT_TRUE(bad.done());
+  EXPECT_EQ(bad.endReason(), "the start pose is not finite");
+}
+
+TEST(Mission, PlanningContextCarriesTheMarginTheCameraAndTheBudget) {
+  MissionConfig cfg;
+  cfg.collision_radius_m = 0.25;
+  cfg.planning_margin_voxels = 1.5;
+  cfg.tracking_margin_m = 0.03;
+  cfg.planner_budget.time_s = 0.7;
+  cfg.planner_budget.max_iterations = 1234;
+  cfg.camera = CameraConfig::flyboWide();
+  Mission m(cfg);
+  MapperConfig mc;
+  mc.map.box_min_W = Vec3(-2, -2, 0);
+  mc.map.box_max_W = Vec3(2, 2, 2);
+  mc.map.resolution_m = 0.2;
+  Mapper mapper(mc, PinholeCamera(CameraConfig::flybo()));
+  mapper.refreshNow();
+  PlanningRequest req;
+  req.p_W = Vec3(0.5, 0, 1);
+  req.yaw_rad = 0.3;
+  req.seed = 99;
+  const PlanningContext ctx = m.planningContext(req, mapper);
+  EXPECT_EQ(ctx.map, &mapper.map());
+  EXPECT_EQ(ctx.distance_field, &mapper.distanceField());
+  EXPECT_DOUBLE_EQ(ctx.collision_radius_m, 0.25 + (1.5 * 0.2 + 0.03));
+  EXPECT_EQ(ctx.budget.max_iterations, 1234u);
+  EXPECT_DOUBLE_EQ(ctx.budget.time_s, 0.7);
+  EXPECT_EQ(ctx.seed, 99u);
+  EXPECT_EQ(ctx.p_W, req.p_W);
+  EXPECT_DOUBLE_EQ(ctx.camera.d_max_m, CameraConfig::flyboWide().d_max_m);
+  EXPECT_NO_THROW(ctx.validate());
+}
+
+TEST(Mission, SettingsOutOfRangeAreNamed) {
+  auto message = [](MissionConfig c) {
+    try {
+      Mission m(c);
+    } catch (const InvalidArgument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  MissionConfig c;
+  c.max_failed_iterations = 0;
+  EXPECT_EQ(message(c), "mission: max_failed_iterations = 0 is out of range; allowed: [1, 1000]");
+  c = MissionConfig{};
+  c.tracking_margin_m = 0.6;
+  EXPECT_EQ(message(c), "mission: tracking_margin_m = 0.6 is out of range; allowed: [0, 0.5] m");
+  c = MissionConfig{};
+  c.final_hover_s = NAN;
+  EXPECT_NE(message(c).find("final_hover_s"), std::string::npos);
+  c = MissionConfig{};
+  c.planner_budget.time_s = 0.0;
+  EXPECT_NE(message(c).find("planner_budget.time_s"), std::string::npos);
+}
