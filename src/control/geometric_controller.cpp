@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/validation.hpp"
 
 namespace voxplore {
 namespace {
@@ -16,6 +17,8 @@ template <typename T>
   throw InvalidArgument(os.str());
 }
 
+// Not a validation.hpp range check: the message shows the whole gain vector, as Eigen prints
+// it, and the bounds as 1e3 / 1e4 where those checks would write 1000.
 void requireGains(const char* field, const Vec3& k, double hi, const char* allowed) {
   for (int a = 0; a < 3; ++a)
     if (!(k[a] > 0.0 && k[a] <= hi)) bad(field, k.transpose(), allowed);
@@ -52,9 +55,8 @@ void GeometricControllerConfig::validate() const {
   requireGains("kd_velocity", kd_velocity, 1.0e3, "each in (0, 1e3] 1/s");
   requireGains("k_attitude", k_attitude, 1.0e3, "each in (0, 1e3] 1/s");
   requireGains("k_rate", k_rate, 1.0e4, "each in (0, 1e4] 1/s");
-  if (!(max_tilt_rad > 0.0 && max_tilt_rad < 1.5)) bad("max_tilt_rad", max_tilt_rad, "(0, 1.5) rad");
-  if (!(min_vertical_thrust_fraction > 0.0 && min_vertical_thrust_fraction <= 1.0))
-    bad("min_vertical_thrust_fraction", min_vertical_thrust_fraction, "(0, 1]");
+  requireInOpenRange("geometric_controller", "max_tilt_rad", max_tilt_rad, 0.0, 1.5, "rad");
+  requireInRangeOpenLow("geometric_controller", "min_vertical_thrust_fraction", min_vertical_thrust_fraction, 0.0, 1.0);
 }
 
 Vec3 GeometricController::rotorDragPerMass(const QuadrotorParams& p) {

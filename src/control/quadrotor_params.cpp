@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/validation.hpp"
 
 namespace voxplore {
 namespace {
@@ -13,14 +14,6 @@ template <typename T>
   std::ostringstream os;
   os << "quadrotor." << field << " = " << value << " is out of range; allowed: " << allowed;
   throw InvalidArgument(os.str());
-}
-
-// NaN fails every comparison, so "!(lo < x && x <= hi)" also rejects non-finite values.
-void requireIn(const char* field, double x, double lo_excl, double hi_incl, const char* allowed) {
-  if (!(x > lo_excl && x <= hi_incl)) bad(field, x, allowed);
-}
-void requireNonNegative(const char* field, double x, double hi, const char* allowed) {
-  if (!(x >= 0.0 && x <= hi)) bad(field, x, allowed);
 }
 
 }  // namespace
@@ -50,8 +43,9 @@ double QuadrotorParams::maxThrustN() const {
 }
 
 void QuadrotorParams::validate() const {
-  requireIn("body_mass_kg", body_mass_kg, 0.0, 1000.0, "(0, 1000] kg");
-  requireNonNegative("rotor_mass_kg", rotor_mass_kg, 100.0, "[0, 100] kg");
+  const char* q = "quadrotor";
+  requireInRangeOpenLow(q, "body_mass_kg", body_mass_kg, 0.0, 1000.0, "kg");
+  requireInRange(q, "rotor_mass_kg", rotor_mass_kg, 0.0, 100.0, "kg");
   for (int a = 0; a < 3; ++a)
     if (!(body_inertia_kgm2[a] > 0.0 && body_inertia_kgm2[a] <= 1000.0))
       bad("body_inertia_kgm2", body_inertia_kgm2.transpose(), "each diagonal entry in (0, 1000] kg m^2");
@@ -62,17 +56,17 @@ void QuadrotorParams::validate() const {
     if (I.x() + I.y() < I.z() - slack || I.y() + I.z() < I.x() - slack || I.z() + I.x() < I.y() - slack)
       bad("body_inertia_kgm2", I.transpose(), "principal moments satisfying the triangle inequality");
   }
-  requireIn("arm_length_m", arm_length_m, 0.0, 10.0, "(0, 10] m");
-  requireIn("motor_constant", motor_constant, 0.0, 1.0, "(0, 1] N/(rad/s)^2");
-  requireIn("moment_constant_m", moment_constant_m, 0.0, 1.0, "(0, 1] m");
-  requireIn("time_constant_up_s", time_constant_up_s, 0.0, 1.0, "(0, 1] s");
-  requireIn("time_constant_down_s", time_constant_down_s, 0.0, 1.0, "(0, 1] s");
-  requireIn("max_rotor_speed_radps", max_rotor_speed_radps, 0.0, 1.0e5, "(0, 1e5] rad/s");
-  requireNonNegative("rotor_drag_coefficient", rotor_drag_coefficient, 1.0, "[0, 1] N/((rad/s)(m/s))");
-  requireNonNegative("rolling_moment_coefficient", rolling_moment_coefficient, 1.0, "[0, 1] N m/((rad/s)(m/s))");
-  requireNonNegative("linear_drag_coefficient", linear_drag_coefficient, 1000.0, "[0, 1000] N/(m/s)");
-  requireIn("collision_radius_m", collision_radius_m, 0.0, 10.0, "(0, 10] m");
-  requireIn("gravity_mps2", gravity_mps2, 0.0, 100.0, "(0, 100] m/s^2");
+  requireInRangeOpenLow(q, "arm_length_m", arm_length_m, 0.0, 10.0, "m");
+  requireInRangeOpenLow(q, "motor_constant", motor_constant, 0.0, 1.0, "N/(rad/s)^2");
+  requireInRangeOpenLow(q, "moment_constant_m", moment_constant_m, 0.0, 1.0, "m");
+  requireInRangeOpenLow(q, "time_constant_up_s", time_constant_up_s, 0.0, 1.0, "s");
+  requireInRangeOpenLow(q, "time_constant_down_s", time_constant_down_s, 0.0, 1.0, "s");
+  requireInRangeOpenLow(q, "max_rotor_speed_radps", max_rotor_speed_radps, 0.0, 1.0e5, "rad/s");
+  requireInRange(q, "rotor_drag_coefficient", rotor_drag_coefficient, 0.0, 1.0, "N/((rad/s)(m/s))");
+  requireInRange(q, "rolling_moment_coefficient", rolling_moment_coefficient, 0.0, 1.0, "N m/((rad/s)(m/s))");
+  requireInRange(q, "linear_drag_coefficient", linear_drag_coefficient, 0.0, 1000.0, "N/(m/s)");
+  requireInRangeOpenLow(q, "collision_radius_m", collision_radius_m, 0.0, 10.0, "m");
+  requireInRangeOpenLow(q, "gravity_mps2", gravity_mps2, 0.0, 100.0, "m/s^2");
   const double thrust_to_weight = maxThrustN() / (massKg() * gravity_mps2);
   if (!(thrust_to_weight > 1.0)) {
     std::ostringstream os;

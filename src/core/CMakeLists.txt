@@ -8,6 +8,7 @@ add_library(voxplore_core
   mapper.cpp
   occupancy_map.cpp
   pose.cpp
+  validation.cpp
 )
 add_library(voxplore::core ALIAS voxplore_core)
 set_target_properties(voxplore_core PROPERTIES EXPORT_NAME core OUTPUT_NAME voxplore_core)

@@ -4,11 +4,10 @@
 #include <sstream>
 
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/math.hpp"
 
 namespace voxplore {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-
 [[noreturn]] void bad(const char* field, double value, const char* allowed) {
   std::ostringstream os;
   os << "camera." << field << " = " << value << " is out of range; allowed: " << allowed;

@@ -397,6 +397,10 @@ void DepthIntegrator::Impl::bandPass(const Vec3& o_v, OccupancyMap& map, Integra
     // Amanatides & Woo traversal from the band entry to its exit. The voxels at both ends are
     // known, hence how many boundaries each axis crosses: the loop runs exactly that many
     // steps and picks the axis without branches.
+    // Not the shared walk of core/voxel_ray_walk.hpp, on purpose: this pass is specialised
+    // (single precision, clipped to the band, step count known in advance, branch-free axis
+    // choice, no visitor and no end test) so that the per-pixel loop runs at memory speed,
+    // and the fused map depends on its float arithmetic.
     std::ptrdiff_t idx = 0;
     int remaining[3];
     float t_next[3], t_delta[3];

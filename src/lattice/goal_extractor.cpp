@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/random.hpp"
 
 namespace voxplore {
 namespace {
@@ -16,18 +17,6 @@ template <typename T>
   std::ostringstream os;
   os << "goal_extractor." << field << " = " << value << " is out of range; allowed: " << allowed;
   throw InvalidArgument(os.str());
-}
-
-// Uniform integer in [0, n), n > 0, by masking and rejection: defined by the generator's
-// output alone, so a seed replays identically on every platform, unlike
-// std::uniform_int_distribution whose algorithm is left to the library.
-std::uint64_t uniformBelow(std::mt19937_64& rng, std::uint64_t n) {
-  std::uint64_t mask = n - 1;
-  for (int s = 1; s < 64; s *= 2) mask |= mask >> s;
-  while (true) {
-    const std::uint64_t v = rng() & mask;
-    if (v < n) return v;
-  }
 }
 }  // namespace
 
@@ -86,6 +75,7 @@ GoalSet GoalExtractor::extract(const std::vector<ScoredFrontier>& frontiers, std
   for (std::size_t k = 0; k < n_best; ++k) out.goals.push_back({out.candidates[k].p_W, out.candidates[k].score, false});
   std::vector<std::size_t> rest(out.candidates.size() - n_best);
   std::iota(rest.begin(), rest.end(), n_best);
+  // uniformBelow, not std::uniform_int_distribution: the same goals from a seed everywhere.
   std::mt19937_64 rng(seed);
   const std::size_t n_rand = std::min(config_.n_uniform, rest.size());
   for (std::size_t k = 0; k < n_rand; ++k) {

@@ -6,13 +6,13 @@
 #include <sstream>
 
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/math.hpp"
 
 namespace voxplore {
 namespace {
 
 constexpr int kN = MinSnapTrajectory::kCoefficients;  // 10 coefficients: degree 9
 constexpr int kK = 5;                                 // derivatives fixed per knot: p, v, a, j, snap
-constexpr double kPi = 3.14159265358979323846;
 using Mat10 = Eigen::Matrix<double, kN, kN>;
 using Coeffs = std::array<double, kN>;
 
@@ -44,12 +44,6 @@ struct Constants {
 const Constants& constants() {
   static const Constants c;
   return c;
-}
-
-double wrapPi(double a) {
-  a = std::fmod(a + kPi, 2.0 * kPi);
-  if (a < 0) a += 2.0 * kPi;
-  return a - kPi;
 }
 
 // Polynomial helpers on coefficient vectors (ascending powers).

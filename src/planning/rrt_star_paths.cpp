@@ -9,7 +9,8 @@
 // sampler or nearest-neighbour structure draws a seed that depends on how many RNGs the
 // process has made before — no plan could be replayed. Instead, every RNG that influences a
 // plan is re-seeded with RNG::setLocalSeed (available since OMPL 1.1) from the caller's seed,
-// one independent sub-seed per stream (splitmix64 of seed and stream index):
+// one independent sub-seed per stream (splitmix64 of seed and stream index, folded to the
+// 32 bits ompl::RNG's std::mt19937 takes: subSeed32 of core/random.hpp):
 //   * the box sampler (our subclass of RealVectorStateSampler, installed as RRT*'s sampler_),
 //   * RRT*'s own rng_ (goal-bias coin; subclass),
 //   * the goal-ball sampler (our GoalSampleableRegion),
@@ -47,6 +48,9 @@
 #include <utility>
 
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/math.hpp"
+#include "voxplore/core/random.hpp"
+#include "voxplore/core/voxel_ray_walk.hpp"
 
 namespace voxplore {
 namespace ob = ompl::base;
@@ -54,7 +58,7 @@ namespace og = ompl::geometric;
 
 namespace {
 
-constexpr double kHalfPi = 1.5707963267948966;
+constexpr double kHalfPi = 0.5 * kPi;
 /// Crossings of voxel faces closer than this (in units of the segment parameter t ∈ [0, 1])
 /// count as simultaneous, so that a segment through an edge or a corner also visits the
 /// voxels it only grazes: sampled points of the segment then never land in a voxel the walk
@@ -69,16 +73,6 @@ template <typename T>
   std::ostringstream os;
   os << "rrt_star." << field << " = " << value << " is out of range; allowed: " << allowed;
   throw InvalidArgument(os.str());
-}
-
-/// splitmix64 (Steele, Lea & Flood 2014) of the seed and a stream index: independent 32-bit
-/// seeds for each RNG of one plan (ompl::RNG wraps a 32-bit std::mt19937).
-std::uint32_t subSeed(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  z ^= z >> 31;
-  return static_cast<std::uint32_t>(z ^ (z >> 32));
 }
 
 enum Stream : std::uint64_t { kBoxSampler = 0, kPlannerCoin = 1, kGoalSampler = 2, kNearestPivots = 3, kSimplifier = 4 };
@@ -96,56 +90,14 @@ void fromVec(const Vec3& p, ob::State* s) {
 }
 
 /// Calls visit(voxel, t_enter) for every voxel the segment a→b touches, in order, t_enter
-/// being the segment parameter where it enters the voxel (Amanatides & Woo 1987, made a
-/// supercover at edges and corners, see kTieEps). Stops and returns false as soon as visit
-/// returns false. Voxels outside the grid are visited too (the callback decides).
+/// being the segment parameter where it enters the voxel (the supercover walk of
+/// core/voxel_ray_walk.hpp, see kTieEps). Stops and returns false as soon as visit returns
+/// false. Voxels outside the grid are visited too (the callback decides).
 template <class Visit>
 bool forEachVoxelOnSegment(const OccupancyMap& map, const Vec3& a_W, const Vec3& b_W, Visit&& visit) {
   const Vec3 qa = (a_W - map.origin_W()) / map.resolution();
   const Vec3 qb = (b_W - map.origin_W()) / map.resolution();
-  const Vec3 d = qb - qa;
-  Index3 c(static_cast<int>(std::floor(qa.x())), static_cast<int>(std::floor(qa.y())),
-           static_cast<int>(std::floor(qa.z())));
-  const Index3 end(static_cast<int>(std::floor(qb.x())), static_cast<int>(std::floor(qb.y())),
-                   static_cast<int>(std::floor(qb.z())));
-  int step[3];
-  double t_max[3], t_delta[3];
-  for (int a = 0; a < 3; ++a) {
-    if (d[a] > 0.0) {
-      step[a] = 1; t_delta[a] = 1.0 / d[a]; t_max[a] = (c[a] + 1 - qa[a]) / d[a];
-    } else if (d[a] < 0.0) {
-      step[a] = -1; t_delta[a] = -1.0 / d[a]; t_max[a] = (c[a] - qa[a]) / d[a];
-    } else {
-      step[a] = 0; t_delta[a] = std::numeric_limits<double>::infinity(); t_max[a] = t_delta[a];
-    }
-  }
-  if (!visit(c, 0.0)) return false;
-  // Each step moves at least one axis one voxel towards `end`; the bound only guards
-  // against rounding pathologies.
-  const int max_steps = (end - c).cwiseAbs().sum() + 8;
-  for (int n = 0; n < max_steps; ++n) {
-    const double t = std::min(t_max[0], std::min(t_max[1], t_max[2]));
-    if (!(t <= 1.0 + kTieEps)) break;
-    int axes = 0;  // bit a set: axis a crosses a face at t
-    for (int a = 0; a < 3; ++a)
-      if (t_max[a] <= t + kTieEps) axes |= 1 << a;
-    // Through an edge or a corner: first the voxels the segment only grazes there.
-    for (int sub = (axes - 1) & axes; sub != 0; sub = (sub - 1) & axes) {
-      Index3 g = c;
-      for (int a = 0; a < 3; ++a)
-        if (sub & (1 << a)) g[a] += step[a];
-      if (!visit(g, t)) return false;
-    }
-    for (int a = 0; a < 3; ++a)
-      if (axes & (1 << a)) {
-        c[a] += step[a];
-        t_max[a] += t_delta[a];
-      }
-    if (!visit(c, t)) return false;
-  }
-  // Rounding may leave the walk one face short of the voxel that floor() gives for b.
-  if (c != end && !visit(end, 1.0)) return false;
-  return true;
+  return walkSegmentVoxels(qa, qb, SupercoverTies{kTieEps}, visit);
 }
 
 }  // namespace
@@ -404,9 +356,9 @@ class SeededGnat : public ompl::NearestNeighborsGNATNoThreadSafety<T> {
 class SeededRrtStar : public og::RRTstar {
  public:
   SeededRrtStar(const ob::SpaceInformationPtr& si, std::uint64_t seed) : og::RRTstar(si) {
-    rng_.setLocalSeed(subSeed(seed, kPlannerCoin));
-    nn_ = std::make_shared<SeededGnat<Motion*>>(subSeed(seed, kNearestPivots));
-    sampler_ = std::make_shared<SeededBoxSampler>(si->getStateSpace().get(), subSeed(seed, kBoxSampler));
+    rng_.setLocalSeed(subSeed32(seed, kPlannerCoin));
+    nn_ = std::make_shared<SeededGnat<Motion*>>(subSeed32(seed, kNearestPivots));
+    sampler_ = std::make_shared<SeededBoxSampler>(si->getStateSpace().get(), subSeed32(seed, kBoxSampler));
   }
   // RRTstar::clear() (called by setNearestNeighbors, never by us) would drop the seeded
   // sampler; solve() only allocates one when none is set, so ours stays in use.
@@ -541,7 +493,7 @@ PathResult RrtStarPaths::plan(const Vec3& start_W, const Vec3& goal_W, std::uint
     fromVec(s_W, start.get());
     pdef->addStartState(start);
   }
-  pdef->setGoal(std::make_shared<FrontierGoalRegion>(si, &geo, goal_W, subSeed(seed, kGoalSampler)));
+  pdef->setGoal(std::make_shared<FrontierGoalRegion>(si, &geo, goal_W, subSeed32(seed, kGoalSampler)));
   auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(si);
   // Thesis §2.5.4 step 6: the search ends as soon as both goal conditions hold. An infinite
   // cost threshold makes RRT* stop at its first exact solution; otherwise (threshold 0) it
@@ -603,7 +555,7 @@ PathResult RrtStarPaths::plan(const Vec3& start_W, const Vec3& goal_W, std::uint
     // reduceVertices / collapseCloseVertices / shortcutPath: OMPL's shortening routines
     // (thesis §2.5.4 "routine de simplification"), without smoothBSpline, which would add
     // many vertices (the minimum-snap trajectory does the smoothing), and without a clock.
-    SeededSimplifier simplifier(si, subSeed(seed, kSimplifier));
+    SeededSimplifier simplifier(si, subSeed32(seed, kSimplifier));
     for (int round = 0; round < kSimplifyRounds; ++round) {
       bool changed = simplifier.reduceVertices(path);
       changed = simplifier.collapseCloseVertices(path) || changed;

@@ -2,14 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <sstream>
 
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/math.hpp"
+#include "voxplore/core/voxel_ray_walk.hpp"
 
 namespace voxplore {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 template <typename T>
 [[noreturn]] void bad(const char* field, const T& value, const char* allowed) {
@@ -24,48 +24,25 @@ template <typename T>
 // stopping at the grid or at `len`.
 bool unknownSegment(const Voxel* voxels, const Index3& dims, const Vec3& o_v, const Vec3& dir, double len, double* da,
                     double* db) {
-  Index3 c;
-  std::ptrdiff_t stride[3] = {1, dims.x(), static_cast<std::ptrdiff_t>(dims.x()) * dims.y()};
-  std::ptrdiff_t step[3];
-  int left[3];  // steps left before leaving the grid along each axis
-  double t_max[3], t_delta[3];
-  for (int a = 0; a < 3; ++a) {
-    c[a] = static_cast<int>(std::floor(o_v[a]));
-    if (c[a] < 0 || c[a] >= dims[a]) return false;  // viewpoint outside the box
-    if (dir[a] > 0) {
-      step[a] = stride[a]; t_delta[a] = 1.0 / dir[a]; t_max[a] = (c[a] + 1 - o_v[a]) / dir[a];
-      left[a] = dims[a] - 1 - c[a];
-    } else if (dir[a] < 0) {
-      step[a] = -stride[a]; t_delta[a] = -1.0 / dir[a]; t_max[a] = (c[a] - o_v[a]) / dir[a];
-      left[a] = c[a];
-    } else {
-      step[a] = 0; t_delta[a] = std::numeric_limits<double>::infinity(); t_max[a] = t_delta[a];
-      left[a] = 1 << 30;
-    }
-  }
-  std::ptrdiff_t idx = c.x() * stride[0] + c.y() * stride[1] + c.z() * stride[2];
-  double t = 0.0;
-  bool in_unknown = false;
-  while (t < len) {
+  bool in_unknown = false, run_closed = false;
+  LinearCells cells(dims);
+  const VoxelWalkEnd end = walkVoxels(o_v, dir, len, OneAxisTies{}, cells, [&](std::ptrdiff_t idx, double t) {
     const VoxelState s = voxels[idx].state;
-    if (!in_unknown) {
-      if (s == VoxelState::kOccupied) return false;
-      if (s == VoxelState::kUnknown) {
-        in_unknown = true;
-        *da = t;
-      }
-    } else if (s != VoxelState::kUnknown) {
+    if (in_unknown) {  // tested first: inside a run is the most frequent case
+      if (s == VoxelState::kUnknown) return true;
       *db = t;
-      return true;
+      run_closed = true;
+      return false;
     }
-    const bool x_first = (t_max[0] <= t_max[1]) & (t_max[0] <= t_max[2]);
-    const int a = x_first ? 0 : (t_max[1] <= t_max[2] ? 1 : 2);
-    t = t_max[a];
-    if (left[a]-- == 0) break;  // outside the box: nothing more to explore along this ray
-    t_max[a] += t_delta[a];
-    idx += step[a];
-  }
-  if (in_unknown) *db = std::min(t, len);
+    if (s == VoxelState::kOccupied) return false;
+    if (s == VoxelState::kUnknown) {
+      in_unknown = true;
+      *da = t;
+    }
+    return true;
+  });
+  if (end.stopped()) return run_closed;  // an occupied voxel first, or the end of the run
+  if (in_unknown) *db = std::min(end.t, len);  // the run reaches the end of the ray or the grid
   return in_unknown;
 }
 }  // namespace
@@ -121,10 +98,7 @@ ViewGain computeViewGain(const OccupancyMap& map, const Vec3& p_W, const ViewGai
     }
   }
   out.gain_m3 = std::max(0.0, best);
-  double yaw = (best_start + 0.5 * w) * d_az;
-  yaw = std::fmod(yaw + kPi, 2.0 * kPi);
-  if (yaw < 0) yaw += 2.0 * kPi;
-  out.best_yaw_rad = yaw - kPi;
+  out.best_yaw_rad = wrapPi((best_start + 0.5 * w) * d_az);
   return out;
 }
 
