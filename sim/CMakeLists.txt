@@ -15,6 +15,14 @@ add_library(voxplore_sim_world
   world/scene.cpp
   world/scene_checks.cpp
   world/scene_generators.cpp
+  world/generators/kit.cpp
+  world/generators/props.cpp
+  world/generators/maze.cpp
+  world/generators/offices.cpp
+  world/generators/facility.cpp
+  world/generators/warehouse.cpp
+  world/generators/platform.cpp
+  world/generators/powerplant.cpp
 )
 add_library(voxplore::sim_world ALIAS voxplore_sim_world)
 target_include_directories(voxplore_sim_world PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
