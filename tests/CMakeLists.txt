@@ -31,6 +31,15 @@ add_test(NAME consumer_find_package
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer_find_package PROPERTIES LABELS integration TIMEOUT 600)
 
+# One-way dependencies: the libraries never include the simulator or the applications. The
+# same script must fail on a library file that does (a planted include in a scratch copy).
+add_test(NAME layout_one_way_dependencies
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_includes.cmake)
+add_test(NAME layout_check_catches_a_sim_include
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/layout_work
+          -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/layout/check_includes.cmake -P ${CMAKE_CURRENT_SOURCE_DIR}/layout/plant_include.cmake)
+set_tests_properties(layout_one_way_dependencies layout_check_catches_a_sim_include PROPERTIES LABELS unit)
+
 # Lattice components.
 voxplore_add_test(test_lattice voxplore::lattice)
 voxplore_add_test(test_frontier_scorer voxplore::lattice)

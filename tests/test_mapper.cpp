@@ -128,7 +128,7 @@ TEST(Mapper, SettingsOutOfRangeAreNamed) {
     Mapper m(c, PinholeCamera(CameraConfig::flybo()));
     FAIL() << "accepted edf_clip_m = 0";
   } catch (const InvalidArgument& e) {
-    EXPECT_STREQ(e.what(), "mapper: edf_clip_m = 0.000000 is out of range; allowed: [0.05, 10] m");
+    EXPECT_STREQ(e.what(), "mapper.edf_clip_m = 0 is out of range; allowed: [0.05, 10] m");
   }
   c = roomConfig();
   c.edf_period_s = 100.0;

@@ -251,10 +251,10 @@ TEST(Mission, SettingsOutOfRangeAreNamed) {
   };
   MissionConfig c;
   c.max_failed_iterations = 0;
-  EXPECT_EQ(message(c), "mission: max_failed_iterations = 0 is out of range; allowed: [1, 1000]");
+  EXPECT_EQ(message(c), "mission.max_failed_iterations = 0 is out of range; allowed: [1, 1000]");
   c = MissionConfig{};
   c.tracking_margin_m = 0.6;
-  EXPECT_EQ(message(c), "mission: tracking_margin_m = 0.6 is out of range; allowed: [0, 0.5] m");
+  EXPECT_EQ(message(c), "mission.tracking_margin_m = 0.6 is out of range; allowed: [0, 0.5] m");
   c = MissionConfig{};
   c.final_hover_s = NAN;
   EXPECT_NE(message(c).find("final_hover_s"), std::string::npos);

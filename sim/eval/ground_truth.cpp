@@ -13,18 +13,12 @@
 #include "sim/world/cache_key.hpp"
 #include "sim/world/scene_checks.hpp"
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/validation.hpp"
 
 namespace voxplore::sim {
 
 namespace {
 
-void requireRange(const char* field, double v, double lo, double hi) {
-  if (!(v >= lo && v <= hi)) {
-    std::ostringstream os;
-    os << "ground truth: " << field << " = " << v << " is out of range; allowed: [" << lo << ", " << hi << "]";
-    throw InvalidArgument(os.str());
-  }
-}
 
 constexpr char kMagic[8] = {'V', 'X', 'P', 'L', 'G', 'T', 'P', '1'};
 
@@ -81,17 +75,17 @@ void writeCache(const std::string& dir, const std::string& path, const GroundTru
 }  // namespace
 
 void GroundTruthConfig::validate() const {
-  requireRange("cell_m", cell_m, 1e-3, 0.5);
-  requireRange("tau_m", tau_m, cell_m, 1.0);
+  requireInRange("ground_truth", "cell_m", cell_m, 1e-3, 0.5);
+  requireInRange("ground_truth", "tau_m", tau_m, cell_m, 1.0);
   if (std::abs(tau_m / cell_m - std::round(tau_m / cell_m)) > 1e-9 || std::round(tau_m / cell_m) != 2.0)
     throw InvalidArgument("ground truth: tau_m must be twice cell_m (each τ cell holds 2 × 2 × 2 accumulation cells)");
-  requireRange("viewpoint_voxel_m", viewpoint_voxel_m, 0.05, 2.0);
-  requireRange("viewpoints_per_batch", viewpoints_per_batch, 1, 10000);
-  requireRange("max_batches", max_batches, 1, 10000);
-  requireRange("saturation_fraction", saturation_fraction, 0.0, 1.0);
-  requireRange("yaw_steps", yaw_steps, 1, 360);
-  requireRange("pixel_stride", pixel_stride, 1, 64);
-  requireRange("render_threads", render_threads, 1, 256);
+  requireInRange("ground_truth", "viewpoint_voxel_m", viewpoint_voxel_m, 0.05, 2.0);
+  requireInRange("ground_truth", "viewpoints_per_batch", viewpoints_per_batch, 1, 10000);
+  requireInRange("ground_truth", "max_batches", max_batches, 1, 10000);
+  requireInRange("ground_truth", "saturation_fraction", saturation_fraction, 0.0, 1.0);
+  requireInRange("ground_truth", "yaw_steps", yaw_steps, 1, 360);
+  requireInRange("ground_truth", "pixel_stride", pixel_stride, 1, 64);
+  requireInRange("ground_truth", "render_threads", render_threads, 1, 256);
 }
 
 GroundTruth computeGroundTruth(const Scene& scene, const TriangleMesh& mesh, const CameraConfig& camera_cfg,

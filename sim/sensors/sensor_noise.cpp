@@ -7,7 +7,7 @@
 #include <thread>
 #include <vector>
 
-#include "sim/world/cache_key.hpp"
+#include "voxplore/core/random.hpp"
 #include "voxplore/core/error.hpp"
 
 namespace voxplore::sim {
@@ -57,10 +57,6 @@ const Ziggurat& ziggurat() {
   return z;
 }
 
-// Uniform in (0, 1) from the top 53 bits (never 0, so its log is finite).
-double uniformOpen(std::mt19937_64& rng) {
-  return (static_cast<double>(static_cast<std::int64_t>(rng() >> 11)) + 0.5) * 0x1.0p-53;
-}
 
 // Nearest integer, halves away from zero (the E of thesis §3.4.2), without a libm call.
 // Branch-free: the sign of a jitter sample is a coin flip, which a branch would mispredict.
@@ -84,14 +80,14 @@ double reflectIntoBounds(double e, double b) {
     // Tail x > r (Marsaglia 1964): x = r + a with a ~ Exp(r), accepted with exp(-a²/2).
     double a, b;
     do {
-      a = -std::log(uniformOpen(rng)) / kR;
-      b = -std::log(uniformOpen(rng));
+      a = -std::log(uniformOpen01(rng)) / kR;
+      b = -std::log(uniformOpen01(rng));
     } while (b + b < a * a);
     return sign * (kR + a);
   }
   // Wedge between x_{i+1} and x_i: accept if a uniform height falls under the curve;
   // otherwise start over with a fresh draw.
-  const double y = z.f[i] + uniformOpen(rng) * (z.f[i + 1] - z.f[i]);
+  const double y = z.f[i] + uniformOpen01(rng) * (z.f[i + 1] - z.f[i]);
   if (y < std::exp(-0.5 * x * x)) return sign * x;
   return standardNormal(rng);
 }

@@ -8,7 +8,7 @@
 #include "sim/sensors/depth_camera.hpp"
 #include "sim/sensors/sensor_noise.hpp"
 #include "sim/vehicle/quadrotor.hpp"
-#include "voxplore/control/geometric_controller.hpp"
+#include "voxplore/control/controller.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/mapper.hpp"
 #include "voxplore/core/random.hpp"
@@ -47,7 +47,7 @@ struct ExplorationRun::Impl {
   OdometryNoise odometry_noise;
   QuadrotorParams params;  ///< hummingbird, with the scene's collision radius
   Quadrotor quad;
-  GeometricController controller;
+  std::unique_ptr<MultirotorController> controller;
   std::unique_ptr<ExplorationPlanner> planner;
   Mission mission;
   ExplorationRunResult result;
@@ -73,10 +73,13 @@ struct ExplorationRun::Impl {
         odometry_noise(odometryNoiseConfig(c), subSeed(c.seed, 2)),
         params(paramsFor(s)),
         quad(params, quadConfig(c)),
-        controller(params),
+        controller(createController(c.controller, params)),
         mission(missionConfigOf(s, c)) {
     T_BC.linear() = R_BC_optical();
     quad.setScene(mesh);
+    if (controller->outputKind() != MultirotorSetpoint::Kind::kRotorSpeeds)
+      throw InvalidArgument("controller '" + cfg.controller +
+                            "' commands an attitude and a thrust; the simulated vehicle takes rotor speeds");
     registerBuiltinPlanners();
     planner = PlannerRegistry::instance().create(cfg.planner, cfg.planner_params);
     const OccupancyMap& map = mapper.map();
@@ -290,8 +293,8 @@ struct ExplorationRun::Impl {
         ctrl_state.p_W = T_WB_est.translation();
         ctrl_state.R_WB = T_WB_est.linear();
       }
-      const ControlOutput out = controller.compute(cmd.reference, ctrl_state);
-      quad.commandRotorSpeeds(out.rotor_speeds_radps);
+      const MultirotorSetpoint sp = controller->update(cmd.reference, ctrl_state, t);
+      quad.commandRotorSpeeds(sp.rotor_speeds_radps);
       if (!quad.step(dt)) {
         mission.abort("collision");
         result.end_reason = "collision";

@@ -8,19 +8,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/validation.hpp"
 
 namespace voxplore::sim {
-
-namespace {
-void requireRange(const char* field, double value, double lo, double hi) {
-  if (!(value >= lo && value <= hi)) {
-    std::ostringstream os;
-    os << "run config: " << field << " = " << value << " is out of range; allowed: [" << lo << ", " << hi << "]";
-    throw InvalidArgument(os.str());
-  }
-}
-
-}  // namespace
 
 std::int64_t stepsPerPeriod(const char* field, double period_s, double step_s) {
   const double n = period_s / step_s;
@@ -39,21 +29,22 @@ void ExplorationRunConfig::validate() const {
     throw InvalidArgument("run config: time_budget_s = " + std::to_string(time_budget_s) +
                           " is out of range; allowed: (0, 1e6] s, or 0 for the scene's budget");
   if (planner.empty()) throw InvalidArgument("run config: planner name is empty");
-  requireRange("modelled_planning_time_s", modelled_planning_time_s, 1e-3, 10.0);
-  requireRange("deterministic_rrt_iterations", deterministic_rrt_iterations, 1, 1e6);
-  requireRange("dynamics_rate_hz", dynamics_rate_hz, 500.0, 10000.0);
-  requireRange("odometry_rate_hz", odometry_rate_hz, 1.0, dynamics_rate_hz);
-  requireRange("depth_rate_hz", depth_rate_hz, 0.1, 200.0);
-  requireRange("edf_period_s", edf_period_s, 1e-3, 60.0);
-  requireRange("volume_period_s", volume_period_s, 1e-3, 60.0);
-  requireRange("planning_margin_voxels", planning_margin_voxels, 0.0, 5.0);
-  requireRange("tracking_margin_m", tracking_margin_m, 0.0, 0.5);
-  requireRange("edf_clip_m", edf_clip_m, 0.05, 10.0);
-  requireRange("planner_time_budget_s", planner_time_budget_s, 1e-3, 60.0);
-  requireRange("render_threads", render_threads, 1, 256);
-  requireRange("max_failed_iterations", max_failed_iterations, 1, 1000);
-  requireRange("reconstruction_rate_hz", reconstruction_rate_hz, 0.1, depth_rate_hz);
-  requireRange("recall_period_s", recall_period_s, 0.1, 1e6);
+  if (controller.empty()) throw InvalidArgument("run config: controller name is empty");
+  requireInRange("run_config", "modelled_planning_time_s", modelled_planning_time_s, 1e-3, 10.0);
+  requireInRange("run_config", "deterministic_rrt_iterations", deterministic_rrt_iterations, 1, 1e6);
+  requireInRange("run_config", "dynamics_rate_hz", dynamics_rate_hz, 500.0, 10000.0);
+  requireInRange("run_config", "odometry_rate_hz", odometry_rate_hz, 1.0, dynamics_rate_hz);
+  requireInRange("run_config", "depth_rate_hz", depth_rate_hz, 0.1, 200.0);
+  requireInRange("run_config", "edf_period_s", edf_period_s, 1e-3, 60.0);
+  requireInRange("run_config", "volume_period_s", volume_period_s, 1e-3, 60.0);
+  requireInRange("run_config", "planning_margin_voxels", planning_margin_voxels, 0.0, 5.0);
+  requireInRange("run_config", "tracking_margin_m", tracking_margin_m, 0.0, 0.5);
+  requireInRange("run_config", "edf_clip_m", edf_clip_m, 0.05, 10.0);
+  requireInRange("run_config", "planner_time_budget_s", planner_time_budget_s, 1e-3, 60.0);
+  requireInRange("run_config", "render_threads", render_threads, 1, 256);
+  requireInRange("run_config", "max_failed_iterations", max_failed_iterations, 1, 1000);
+  requireInRange("run_config", "reconstruction_rate_hz", reconstruction_rate_hz, 0.1, depth_rate_hz);
+  requireInRange("run_config", "recall_period_s", recall_period_s, 0.1, 1e6);
   reconstruction_tsdf.validate();
   if (reconstruction) {
     const double ratio = depth_rate_hz / reconstruction_rate_hz;
@@ -101,6 +92,7 @@ ExplorationRunConfig loadRunConfig(const std::string& yaml_path, const Explorati
     if (key == "seed") as(&c.seed, "an unsigned integer");
     else if (key == "time_budget_s") as(&c.time_budget_s, "a number (seconds)");
     else if (key == "planner") as(&c.planner, "a planner name");
+    else if (key == "controller") as(&c.controller, "a controller name");
     else if (key == "deterministic") as(&c.deterministic, "true or false");
     else if (key == "modelled_planning_time_s") as(&c.modelled_planning_time_s, "a number (seconds)");
     else if (key == "deterministic_rrt_iterations") as(&c.deterministic_rrt_iterations, "an integer");
@@ -130,7 +122,7 @@ ExplorationRunConfig loadRunConfig(const std::string& yaml_path, const Explorati
       }
     } else {
       throw FormatError(where(kv.first) + ": unknown key '" + key +
-                        "'; allowed: seed, time_budget_s, planner, planner_params, deterministic, "
+                        "'; allowed: seed, time_budget_s, planner, planner_params, controller, deterministic, "
                         "modelled_planning_time_s, deterministic_rrt_iterations, dynamics_rate_hz, odometry_rate_hz, "
                         "depth_rate_hz, edf_period_s, volume_period_s, depth_noise, odometry_noise, "
                         "control_on_odometry, planning_margin_voxels, tracking_margin_m, edf_clip_m, planner_time_budget_s, render_threads, "

@@ -4,9 +4,10 @@
 #include <cmath>
 #include <random>
 
+#include "voxplore/core/math.hpp"
+
 namespace voxplore::sim {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 Aabb box(double x0, double y0, double z0, double x1, double y1, double z1) {
   return Aabb{Vec3(x0, y0, z0), Vec3(x1, y1, z1)};
 }

@@ -34,12 +34,5 @@ inline void addSceneGeometry(Fnv1a* key, const Scene& scene, const TriangleMesh&
   }
 }
 
-/// splitmix64 (Steele, Lea & Flood 2014) of a seed and a stream index: independent sub-seeds.
-inline std::uint64_t subSeed(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
 
 }  // namespace voxplore::sim

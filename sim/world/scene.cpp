@@ -14,11 +14,11 @@
 #include "sim/world/scene_checks.hpp"
 #include "sim/world/scene_generators.hpp"
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/math.hpp"
 
 namespace voxplore::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 std::string join(const std::vector<std::string>& items) {
   std::string s;

@@ -1,4 +1,5 @@
 add_library(voxplore_control
+  controller.cpp
   geometric_controller.cpp
   mixer.cpp
   quadrotor_params.cpp

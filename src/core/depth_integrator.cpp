@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "voxel_flags.hpp"
 #include "voxplore/core/error.hpp"
 
 namespace voxplore {
@@ -243,7 +244,7 @@ IntegrationStats DepthIntegrator::integrate(const DepthImage& depth, const Trans
   impl_->hit_voxels.clear();
   impl_->outside_hits.clear();
   impl_->pixelPass(depth, R_WC, o_v, inv_r, map, st, max_valid_depth, any_no_return);
-  for (const std::uint32_t i : impl_->hit_voxels) map.clearScratch(i, kScratchFlag2);
+  for (const std::uint32_t i : impl_->hit_voxels) MapScratch::clear(map, i, kScratchFlag2);
   st.hit_voxels = impl_->hit_points.size();
   const auto t1 = Clock::now();
 
@@ -259,7 +260,7 @@ IntegrationStats DepthIntegrator::integrate(const DepthImage& depth, const Trans
   if (far_m > 0.0f) impl_->projectionPass(depth, R_WC, o_v, far_m, map, st);
   const auto t3 = Clock::now();
 
-  for (const std::size_t i : impl_->touched) map.clearScratch(i);
+  for (const std::size_t i : impl_->touched) MapScratch::clear(map, i);
   st.state_changes = map.commitUpdate();
   const auto t4 = Clock::now();
   st.pixel_ms = ms(t0, t1);
@@ -335,7 +336,7 @@ void DepthIntegrator::Impl::pixelPass(const DepthImage& depth, const Mat3& R_WC,
       const float d = dv[u];
       const std::uint32_t idx = L[u];
       if (idx != kOutside) {
-        if (map.testAndSetScratch(idx, kScratchFlag2)) continue;
+        if (MapScratch::testAndSet(map, idx, kScratchFlag2)) continue;
         hit_voxels.push_back(idx);
         hit_points.push_back({ox + d * (bx + fu[u] * dx), oy + d * (by + fu[u] * dy), oz + d * (bz + fu[u] * dz)});
       } else {
@@ -444,7 +445,7 @@ void DepthIntegrator::Impl::bandPass(const Vec3& o_v, OccupancyMap& map, Integra
       map.fuse(op.idx, op.d, 1);
       ++updates;
     }
-    if (!map.testAndSetScratch(op.idx)) touched.push_back(op.idx);
+    if (!MapScratch::testAndSet(map, op.idx)) touched.push_back(op.idx);
   }
   st.band_updates = updates;
 }
@@ -530,7 +531,7 @@ void DepthIntegrator::Impl::projectionPass(const DepthImage& depth, const Mat3& 
         if (p < 0) continue;
         const std::size_t idx = row_base + i0 + m;
         const float d = img[p];
-        if (map.scratch(idx)) continue;  // already updated by the band pass (Algorithm 1, l. 9)
+        if (MapScratch::test(map, idx)) continue;  // already updated by the band pass (Algorithm 1, l. 9)
         const float fi = static_cast<float>(i0 + m);
         const float z = az + fi * sz;
         if (d > 0.0f && d < d_max) {

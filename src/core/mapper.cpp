@@ -4,16 +4,14 @@
 #include <string>
 
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/validation.hpp"
 
 namespace voxplore {
 
 void MapperConfig::validate() const {
   map.validate();
-  if (!(edf_clip_m >= 0.05 && edf_clip_m <= 10.0))
-    throw InvalidArgument("mapper: edf_clip_m = " + std::to_string(edf_clip_m) + " is out of range; allowed: [0.05, 10] m");
-  if (!(edf_period_s >= 1e-3 && edf_period_s <= 60.0))
-    throw InvalidArgument("mapper: edf_period_s = " + std::to_string(edf_period_s) +
-                          " is out of range; allowed: [0.001, 60] s");
+  requireInRange("mapper", "edf_clip_m", edf_clip_m, 0.05, 10.0, "m");
+  requireInRange("mapper", "edf_period_s", edf_period_s, 1e-3, 60.0, "s");
 }
 
 namespace {

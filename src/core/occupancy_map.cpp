@@ -5,6 +5,7 @@
 #include <limits>
 #include <string>
 
+#include "voxel_flags.hpp"
 #include "voxplore/core/error.hpp"
 
 namespace voxplore {

@@ -2,24 +2,17 @@
 
 #include <cmath>
 #include <exception>
-#include <sstream>
 #include <utility>
 
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/math.hpp"
 #include "voxplore/core/random.hpp"
+#include "voxplore/core/validation.hpp"
 
 namespace voxplore {
 
 namespace {
 
-void requireIn(const char* field, double value, double lo, double hi, const char* unit) {
-  if (!(value >= lo && value <= hi)) {
-    std::ostringstream os;
-    os << "mission: " << field << " = " << value << " is out of range; allowed: [" << lo << ", " << hi << "]" << unit;
-    throw InvalidArgument(os.str());
-  }
-}
 
 double yawOf(const Mat3& R_WB) { return std::atan2(R_WB(1, 0), R_WB(0, 0)); }
 
@@ -28,13 +21,13 @@ double yawOf(const Mat3& R_WB) { return std::atan2(R_WB(1, 0), R_WB(0, 0)); }
 void MissionConfig::validate() const {
   limits.validate();
   camera.validate();
-  requireIn("collision_radius_m", collision_radius_m, 1e-3, 5.0, " m");
-  requireIn("planning_margin_voxels", planning_margin_voxels, 0.0, 5.0, "");
-  requireIn("tracking_margin_m", tracking_margin_m, 0.0, 0.5, " m");
-  requireIn("max_failed_iterations", max_failed_iterations, 1, 1000, "");
-  requireIn("final_hover_s", final_hover_s, 0.0, 600.0, " s");
-  requireIn("planner_budget.time_s", planner_budget.time_s, 1e-3, 600.0, " s");
-  requireIn("planner_budget.max_iterations", static_cast<double>(planner_budget.max_iterations), 0.0, 1e8, "");
+  requireInRange("mission", "collision_radius_m", collision_radius_m, 1e-3, 5.0, "m");
+  requireInRange("mission", "planning_margin_voxels", planning_margin_voxels, 0.0, 5.0, "");
+  requireInRange("mission", "tracking_margin_m", tracking_margin_m, 0.0, 0.5, "m");
+  requireInRange("mission", "max_failed_iterations", max_failed_iterations, 1, 1000, "");
+  requireInRange("mission", "final_hover_s", final_hover_s, 0.0, 600.0, "s");
+  requireInRange("mission", "planner_budget.time_s", planner_budget.time_s, 1e-3, 600.0, "s");
+  requireInRange("mission", "planner_budget.max_iterations", static_cast<double>(planner_budget.max_iterations), 0.0, 1e8, "");
 }
 
 const char* missionPhaseName(MissionPhase phase) {

@@ -12,6 +12,7 @@
 
 #include "voxplore/core/cell_key.hpp"
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/validation.hpp"
 
 namespace voxplore {
 
@@ -28,22 +29,15 @@ struct Block {
   std::array<float, kBlockVoxels> weight;
 };
 
-void requireRange(const char* field, double v, double lo, double hi) {
-  if (!(v >= lo && v <= hi)) {
-    std::ostringstream os;
-    os << "reconstruction: " << field << " = " << v << " is out of range; allowed: [" << lo << ", " << hi << "]";
-    throw InvalidArgument(os.str());
-  }
-}
 
 }  // namespace
 
 void ReconstructionConfig::validate() const {
-  requireRange("voxel_m", voxel_m, 1e-3, 1.0);
-  requireRange("truncation_m", truncation_m, voxel_m, 100.0 * voxel_m);
-  requireRange("max_weight", max_weight, 1.0, 1e6);
-  requireRange("pixel_stride", pixel_stride, 1, 64);
-  requireRange("threads", threads, 1, 256);
+  requireInRange("reconstruction", "voxel_m", voxel_m, 1e-3, 1.0);
+  requireInRange("reconstruction", "truncation_m", truncation_m, voxel_m, 100.0 * voxel_m);
+  requireInRange("reconstruction", "max_weight", max_weight, 1.0, 1e6);
+  requireInRange("reconstruction", "pixel_stride", pixel_stride, 1, 64);
+  requireInRange("reconstruction", "threads", threads, 1, 256);
 }
 
 struct ReconstructionTsdf::Impl {

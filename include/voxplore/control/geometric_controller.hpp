@@ -18,19 +18,12 @@
 // hover command flagged in ControlOutput::status.
 #pragma once
 
+#include "voxplore/control/controller.hpp"
 #include "voxplore/control/flat_reference.hpp"
 #include "voxplore/control/mixer.hpp"
 #include "voxplore/control/quadrotor_params.hpp"
 
 namespace voxplore {
-
-/// Rigid-body state the controller tracks from (ground truth in SITL, an estimate onboard).
-struct MultirotorState {
-  Vec3 p_W = Vec3::Zero();            ///< CoM position, m
-  Vec3 v_W = Vec3::Zero();            ///< CoM velocity, m/s
-  Mat3 R_WB = Mat3::Identity();       ///< attitude: columns are x_B, y_B, z_B in W
-  Vec3 omega_B = Vec3::Zero();        ///< body angular velocity in B, rad/s
-};
 
 struct GeometricControllerConfig {
   /// Position gain per axis of W (mass-normalised: m/s² per m). ω_n = 4 rad/s.
@@ -71,13 +64,18 @@ struct ControlOutput {
   bool saturated = false;                 ///< the mixer clamped a rotor
 };
 
-class GeometricController {
+class GeometricController : public MultirotorController {
  public:
   /// Validates both (throws InvalidArgument).
   explicit GeometricController(const QuadrotorParams& params, const GeometricControllerConfig& config = {});
 
-  /// One control tick. Never throws.
+  /// One control tick, with every intermediate of the cascade. Never throws.
   ControlOutput compute(const FlatReference& ref, const MultirotorState& state) const;
+
+  // MultirotorController: rotor speeds from compute().
+  std::string name() const override { return "geometric"; }
+  MultirotorSetpoint::Kind outputKind() const override { return MultirotorSetpoint::Kind::kRotorSpeeds; }
+  MultirotorSetpoint update(const FlatReference& reference, const MultirotorState& state, TimeNs t) override;
 
   const QuadrotorParams& params() const { return params_; }
   const GeometricControllerConfig& config() const { return config_; }

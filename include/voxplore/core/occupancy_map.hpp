@@ -19,19 +19,12 @@ struct Voxel {
   float tsdf = 0.0f;           ///< normalised signed distance D ∈ [-1, 1] (valid if weight > 0)
   std::uint16_t weight = 0;    ///< running-average weight, 0 = never measured
   VoxelState state = VoxelState::kUnknown;
-  std::uint8_t flags = 0;      ///< kFrontierFlag | internal scratch bits
+  std::uint8_t flags = 0;      ///< kFrontierFlag | internal bits
 };
 static_assert(sizeof(Voxel) == 8, "Voxel must stay 8 bytes");
 
 constexpr std::uint8_t kFrontierFlag = 1u << 0;
-/// Scratch bits an integrator may set on voxels during one update; it clears them before
-/// commitUpdate().
-constexpr std::uint8_t kScratchFlag = 1u << 1;
-constexpr std::uint8_t kScratchFlag2 = 1u << 5;
-/// Internal: the voxel's state changed since the last commit; bits 3–4 hold its state then.
-constexpr std::uint8_t kPendingFlag = 1u << 2;
-constexpr int kPendingStateShift = 3;
-constexpr std::uint8_t kPendingStateMask = 3u << kPendingStateShift;
+// The other bits of Voxel::flags are internal to the map and its integrators (src/core).
 
 /// State of the voxel that has normalised TSDF `d` (thesis §2.4.1): occupied if |D| ≤ 1/3,
 /// free if D > 1/3, unknown behind the surface (D < -1/3, the unobservable interior).
@@ -119,19 +112,6 @@ class OccupancyMap {
     if (s != vx.state) changeState(linear, s);
   }
 
-  /// Sets scratch bit `bit` (kScratchFlag or kScratchFlag2) of voxel `linear`; returns
-  /// whether it was already set.
-  bool testAndSetScratch(std::size_t linear, std::uint8_t bit = kScratchFlag) {
-    std::uint8_t& f = voxels_[linear].flags;
-    const bool was = (f & bit) != 0;
-    f = static_cast<std::uint8_t>(f | bit);
-    return was;
-  }
-  bool scratch(std::size_t linear, std::uint8_t bit = kScratchFlag) const { return (voxels_[linear].flags & bit) != 0; }
-  void clearScratch(std::size_t linear, std::uint8_t bit = kScratchFlag) {
-    voxels_[linear].flags &= static_cast<std::uint8_t>(~bit);
-  }
-
   /// Sets a voxel as if measured with D = d at full weight (hand-built maps, tests, priors).
   void setState(const Index3& ijk, VoxelState s);
 
@@ -151,6 +131,7 @@ class OccupancyMap {
   void assignVoxels(std::vector<Voxel> voxels);
 
  private:
+  friend struct MapScratch;  // the integrators' per-update bits (src/core/voxel_flags.hpp)
   void changeState(std::size_t linear, VoxelState s);
   bool computeFrontier(std::size_t linear) const;
   void setFrontierFlag(std::size_t linear, bool frontier);
