@@ -4,10 +4,20 @@ include(GoogleTest)
 # One GoogleTest suite per component.
 # Each suite links only the libraries of what it tests (the core's suites link neither Embree
 # nor ODE): voxplore_add_test(name lib...).
+# The suites share one precompiled header of GoogleTest, Eigen and the standard library (made
+# once, with the first suite): on two cores this is most of a suite's compile time.
 function(voxplore_add_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
   voxplore_set_warnings(${name})
+  if(NOT TARGET voxplore_test_pch)
+    add_library(voxplore_test_pch STATIC ${CMAKE_CURRENT_SOURCE_DIR}/pch/test_pch.cpp)
+    target_link_libraries(voxplore_test_pch PRIVATE voxplore::core GTest::gtest)
+    voxplore_set_warnings(voxplore_test_pch)
+    target_precompile_headers(voxplore_test_pch PRIVATE <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry>
+                              <string> <vector> <memory> <map> <cmath> <functional>)
+  endif()
+  target_precompile_headers(${name} REUSE_FROM voxplore_test_pch)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endfunction()
 
