@@ -11,8 +11,9 @@ function(voxplore_add_test name)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
   voxplore_set_warnings(${name})
   if(NOT TARGET voxplore_test_pch)
-    add_library(voxplore_test_pch STATIC ${CMAKE_CURRENT_SOURCE_DIR}/pch/test_pch.cpp)
-    target_link_libraries(voxplore_test_pch PRIVATE voxplore::core GTest::gtest)
+    # An executable like the suites, so that it is compiled with their flags (-fPIE).
+    add_executable(voxplore_test_pch ${CMAKE_CURRENT_SOURCE_DIR}/pch/test_pch.cpp)
+    target_link_libraries(voxplore_test_pch PRIVATE voxplore::core GTest::gtest_main)
     voxplore_set_warnings(voxplore_test_pch)
     target_precompile_headers(voxplore_test_pch PRIVATE <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry>
                               <string> <vector> <memory> <map> <cmath> <functional>)

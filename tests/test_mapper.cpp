@@ -85,7 +85,9 @@ TEST(Mapper, ClearsOnlyTheUnknownVoxelsOfTheVehiclesSphere) {
         }
         EXPECT_EQ(map.state(c), in ? VoxelState::kFree : VoxelState::kUnknown) << c.transpose();
         inside += in;
-        if (in) EXPECT_EQ(map.voxel(c).weight, 1);  // the lowest weight: any reading overrides it
+        if (in) {
+          EXPECT_EQ(map.voxel(c).weight, 1);  // the lowest weight: any reading overrides it
+        }
       }
   EXPECT_EQ(inside + 1, 123u);  // voxel centres within 3 voxels of a centre: 123 (the occupied one included)
   // A non-finite position or radius clears nothing.

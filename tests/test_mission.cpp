@@ -68,7 +68,9 @@ TEST(Mission, LooksAroundClimbsSpinsThenAsksForAPlan) {
     max_z = std::max(max_z, out.reference.p_W.z());
     saw_takeoff |= m.phase() == MissionPhase::kTakeoff;
     saw_spin |= m.phase() == MissionPhase::kSpin;
-    if (m.phase() == MissionPhase::kLookAround) EXPECT_NEAR((out.reference.p_W - spawn).norm(), 0.0, 1e-9);
+    if (m.phase() == MissionPhase::kLookAround) {
+      EXPECT_NEAR((out.reference.p_W - spawn).norm(), 0.0, 1e-9);
+    }
     if (out.planning) break;
   }
   EXPECT_TRUE(saw_takeoff);

@@ -1,1 +1,2 @@
-// Translation unit that carries the test suites' shared precompiled header.
+// Translation unit that carries the test suites' shared precompiled header (no tests of its
+// own; it is not registered with CTest).
