@@ -1,5 +1,5 @@
 // Mixer and geometric controller (voxplore/control), alone and flying the simulated
-// quadrotor (sim/quadrotor.hpp) in closed loop at 1 kHz.
+// quadrotor (sim/vehicle/quadrotor.hpp) in closed loop at 1 kHz.
 #include "voxplore/control/geometric_controller.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Quadrotor dynamics (sim/quadrotor.hpp): hover, free fall, axis and sign conventions, motor
+// Quadrotor dynamics (sim/vehicle/quadrotor.hpp): hover, free fall, axis and sign conventions, motor
 // lag, fixed-step integration, collisions against a box-room mesh.
 #include "sim/vehicle/quadrotor.hpp"
 

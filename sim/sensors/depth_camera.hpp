@@ -1,7 +1,7 @@
 // Simulated depth camera: Embree 3 ray casting of a triangle mesh (thesis §3.4.1).
 //
 // The image is the ideal z-depth of the pinhole camera of thesis eq. 3.1 / 3.2; noise is
-// added separately (sim/sensor_noise.hpp). Embree stays behind a pimpl so that including this
+// added separately (sim/sensors/sensor_noise.hpp). Embree stays behind a pimpl so that including this
 // header does not pull in <embree3/rtcore.h>.
 #pragma once
 

@@ -34,7 +34,7 @@ struct VehicleLimits {
   double yaw_rate_max_radps = 1.5707963267948966;  ///< π/2
 };
 
-/// Where the mesh comes from: OBJ files, or a procedural generator (sim/scene_generators.hpp).
+/// Where the mesh comes from: OBJ files, or a procedural generator (sim/world/scene_generators.hpp).
 struct MeshSource {
   std::vector<std::string> obj_paths;  ///< resolved paths (the YAML file gives them relative to itself)
   std::string generator;               ///< generator name; empty for OBJ scenes
