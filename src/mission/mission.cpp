@@ -58,16 +58,15 @@ void Mission::startTrajectory(MinSnapTrajectory trajectory, TimeNs t) {
   trajectory_t0_ = t;
 }
 
-bool Mission::startSpin(const Vec3& p_W, double y0, TimeNs t) {
+void Mission::startSpin(const Vec3& p_W, double y0, TimeNs t) {
   // A full turn in three 120° legs (consecutive yaws must differ by less than π).
   try {
     startTrajectory(MinSnapTrajectory::plan({p_W, p_W, p_W, p_W},
                                             {y0, y0 + kTwoPi / 3.0, y0 + 2.0 * kTwoPi / 3.0, y0 + kTwoPi},
                                             config_.limits),
                     t);
-    return true;
   } catch (const std::exception&) {
-    return false;  // the limits were validated: only a non-finite pose gets here; hover instead
+    // The limits were validated: only a non-finite pose gets here; hover instead.
   }
 }
 

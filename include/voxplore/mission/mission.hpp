@@ -118,13 +118,13 @@ class Mission {
 
  private:
   void startTrajectory(MinSnapTrajectory trajectory, TimeNs t);
-  bool startSpin(const Vec3& p_W, double yaw_rad, TimeNs t);
+  /// A full turn on the spot from now; on a trajectory error the vehicle simply hovers.
+  void startSpin(const Vec3& p_W, double yaw_rad, TimeNs t);
   void fail(const std::string& why);
   FlatReference reference(TimeNs t) const;
 
   MissionConfig config_;
   MissionPhase phase_ = MissionPhase::kIdle;
-  MissionPhase phase_after_plan_ = MissionPhase::kExplore;
   std::optional<MinSnapTrajectory> trajectory_;  ///< flown now, since trajectory_t0_
   std::vector<MinSnapTrajectory> queued_;        ///< flown after it, in order
   TimeNs trajectory_t0_ = 0;
