@@ -69,6 +69,7 @@ target_compile_definitions(test_scenes PRIVATE VOXPLORE_SCENE_DIR="${PROJECT_SOU
 voxplore_add_test(test_view_gain voxplore::planning)
 voxplore_add_test(test_exploration_planner voxplore::planning)
 voxplore_add_test(test_rrt_star_paths voxplore::planning)
+voxplore_add_test(test_frontier_reachability voxplore::planning)
 voxplore_add_test(test_splat_planner voxplore::planning voxplore::sim_world voxplore::sim_sensors)
 
 # Reconstruction and its metrics.

@@ -65,30 +65,31 @@ TEST(SplatPlanner, ChoosesTheGoalWithTheBestGainPerTime) {
   EXPECT_EQ(r.evaluations[r.chosen].gain_per_s, best);
   EXPECT_EQ(r.gain_per_s, best);
   EXPECT_GT(r.predicted_gain_m3, 0.0);
-  // The flight to the view, then possibly the rest of the turn to the best yaw on the spot.
+  // The flight to the view — one smooth trajectory, or one rest-to-rest piece per segment
+  // where the smooth one would cut into the clearance — then possibly the rest of the turn
+  // to the best yaw on the spot. The pieces join end to end.
   ASSERT_GE(r.trajectory.size(), 1u);
-  ASSERT_LE(r.trajectory.size(), 2u);
-  const MinSnapTrajectory& tr = r.trajectory[0];
-  EXPECT_NEAR((tr.sample(0.0).p - s.p_W).norm(), 0.0, 1e-6);
-  EXPECT_NEAR((tr.sample(tr.duration()).p - r.path_W.back()).norm(), 0.0, 1e-6);
+  ASSERT_LE(r.trajectory.size(), r.path_W.size());
+  EXPECT_NEAR((r.trajectory.front().sample(0.0).p - s.p_W).norm(), 0.0, 1e-6);
+  for (std::size_t i = 1; i < r.trajectory.size(); ++i) {
+    const MinSnapTrajectory& prev = r.trajectory[i - 1];
+    EXPECT_NEAR((r.trajectory[i].sample(0.0).p - prev.sample(prev.duration()).p).norm(), 0.0, 1e-6);
+  }
+  const MinSnapTrajectory& last = r.trajectory.back();
+  EXPECT_NEAR((last.sample(last.duration()).p - r.path_W.back()).norm(), 0.0, 1e-6);
   for (const MinSnapTrajectory& t : r.trajectory) {
     EXPECT_LE(t.maxSpeed(), 1.5 * (1 + 1e-6));
     EXPECT_LE(t.maxAcceleration(), 2.5 * (1 + 1e-6));
     EXPECT_LE(t.maxYawRate(), 1.5707963267948966 * (1 + 1e-6));
   }
-  if (r.trajectory.size() == 2) {
-    const MinSnapTrajectory& turn = r.trajectory[1];
-    EXPECT_NEAR((turn.sample(0.0).p - r.path_W.back()).norm(), 0.0, 1e-9);
-    EXPECT_NEAR((turn.sample(turn.duration()).p - r.path_W.back()).norm(), 0.0, 1e-9);
-    EXPECT_GT(turn.maxYawRate(), 0.0);
-  }
-  // The flown polynomial, not only the straight path, keeps the clearance (every 1 cm of time
-  // at most 1.5 cm of arc) wherever the path itself has it.
-  for (double t = 0.0; t <= tr.duration(); t += 0.01) {
-    const Vec3 p = tr.sample(t).p;
-    if ((p - s.p_W).norm() < 1.0) continue;  // the piece leaving a recovered start may have less
-    ASSERT_GE(s.edf.distanceAt(*s.map, p), 0.3 - 1e-6) << "t = " << t << " p = " << p.transpose();
-  }
+  // The flown polynomials, not only the straight path, keep the clearance (every 1 cm of
+  // time at most 1.5 cm of arc) wherever the path itself has it.
+  for (const MinSnapTrajectory& tr : r.trajectory)
+    for (double t = 0.0; t <= tr.duration(); t += 0.01) {
+      const Vec3 p = tr.sample(t).p;
+      if ((p - s.p_W).norm() < 1.0) continue;  // the piece leaving a recovered start may have less
+      ASSERT_GE(s.edf.distanceAt(*s.map, p), 0.3 - 1e-6) << "t = " << t << " p = " << p.transpose() << " " << r.reason;
+    }
   EXPECT_EQ(r.yaw_rad.size(), r.path_W.size());
   // The path keeps its clearance (checked on the field, every 2 cm).
   for (std::size_t i = 1; i < r.path_W.size(); ++i) {

@@ -55,6 +55,16 @@ struct GoalEvaluation {
   double gain_m3 = 0.0;      ///< U at the path end (eq. 2.4)
   double time_s = 0.0;       ///< T of the path (eq. 2.5)
   double gain_per_s = 0.0;   ///< g = U / T
+  bool global = false;       ///< the path comes from the global search, not RRT*
+};
+
+/// Frontiers at the time of an iteration, for planners that search the known free space
+/// globally (known == false otherwise).
+struct FrontierCounts {
+  bool known = false;
+  std::size_t total = 0;      ///< frontier voxels of the map
+  std::size_t reachable = 0;  ///< reachable through known free space, not set aside
+  std::size_t set_aside = 0;  ///< reachable, but found not observable from their access pose
 };
 
 /// The outcome of one planner iteration.
@@ -70,6 +80,7 @@ struct PlanResult {
   std::vector<GoalEvaluation> evaluations;  ///< every goal of the deciding round
   std::size_t chosen = 0;                 ///< index into evaluations when planned
   std::string reason;                     ///< why this result (chosen goal, or why none)
+  FrontierCounts frontiers;               ///< what is left to explore
 };
 
 class ExplorationPlanner {

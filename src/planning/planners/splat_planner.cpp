@@ -7,6 +7,7 @@
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/math.hpp"
 #include "voxplore/core/random.hpp"
+#include "voxplore/core/validation.hpp"
 #include "voxplore/planning/path_to_trajectory.hpp"
 
 namespace voxplore {
@@ -30,6 +31,12 @@ std::size_t parseCount(const std::string& key, const std::string& text) {
   return static_cast<std::size_t>(v);
 }
 
+bool parseSwitch(const std::string& key, const std::string& text) {
+  if (text == "true" || text == "on" || text == "1") return true;
+  if (text == "false" || text == "off" || text == "0") return false;
+  throw InvalidArgument("splat planner: " + key + " = '" + text + "' must be true or false");
+}
+
 }  // namespace
 
 SplatPlannerConfig SplatPlannerConfig::fromParams(const PlannerParams& params) {
@@ -50,11 +57,19 @@ SplatPlannerConfig SplatPlannerConfig::fromParams(const PlannerParams& params) {
     else if (key == "waypoint_panorama_step_deg") c.waypoint_panorama_step_rad = parseNumber(key, value) * kPi / 180.0;
     else if (key == "retry_budget_factor") c.retry_budget_factor = parseNumber(key, value);
     else if (key == "rrt_start_recovery_m") c.paths.start_recovery_radius_m = parseNumber(key, value);
+    else if (key == "reachable_goals") c.reachable_goals = parseSwitch(key, value);
+    else if (key == "global_paths") c.global_paths = parseSwitch(key, value);
+    else if (key == "global_completion") c.global_completion = parseSwitch(key, value);
+    else if (key == "access_radius_m") c.access_radius_m = parseNumber(key, value);
+    else if (key == "global_views") c.global_views = parseCount(key, value);
+    else if (key == "max_pose_visits") c.max_pose_visits = parseCount(key, value);
     else
       throw InvalidArgument("splat planner: unknown setting '" + key +
                             "'; known: lambda_m, reach_lambdas, sample_cell_m, r_thresh_m, max_candidates, n_scores, "
                             "n_uniform, rrt_budget_s, rrt_range_m, rrt_max_iterations, rrt_goal_elevation_max_rad, "
-                            "panorama_step_deg, waypoint_panorama_step_deg, retry_budget_factor, rrt_start_recovery_m");
+                            "panorama_step_deg, waypoint_panorama_step_deg, retry_budget_factor, rrt_start_recovery_m, "
+                            "reachable_goals, global_paths, global_completion, access_radius_m, global_views, "
+                            "max_pose_visits");
   }
   c.validate();
   return c;
@@ -73,24 +88,65 @@ void SplatPlannerConfig::validate() const {
   if (!(retry_budget_factor >= 1.0 && retry_budget_factor <= 100.0))
     throw InvalidArgument("splat planner: retry_budget_factor = " + std::to_string(retry_budget_factor) +
                           " is out of range; allowed: [1, 100]");
+  requireInRange("splat planner", "access_radius_m", access_radius_m, 0.0, 50.0, "m (0 = half the camera range)");
+  requireInRange("splat planner", "global_views", static_cast<double>(global_views), 1.0, 1000.0, "");
+  requireInRange("splat planner", "max_pose_visits", static_cast<double>(max_pose_visits), 1.0, 100.0, "");
 }
 
 SplatPlanner::SplatPlanner(const SplatPlannerConfig& config) : config_(config), scorer_(config.scorer) {
   config_.validate();
 }
 
+void SplatPlanner::countFrontiers(PlanResult* result) const {
+  result->frontiers.known = true;
+  result->frontiers.total = reach_.stats().frontiers;
+  result->frontiers.set_aside = set_aside_.size();
+  result->frontiers.reachable = reach_.stats().reachable_frontiers - std::min(set_aside_.size(), reach_.stats().reachable_frontiers);
+}
+
 PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   ctx.validate();
   const OccupancyMap& map = *ctx.map;
   PlanResult result;
-  // 1. Frontier scores (thesis §2.5.2) and goals (Algorithm 2).
-  const std::vector<ScoredFrontier> scores = scorer_.score(map);
+  const bool global = config_.reachable_goals || config_.global_paths || config_.global_completion;
+
+  // 0. The global search (DESIGN §4.5): which frontiers are reachable, from which pose.
+  if (global) {
+    FrontierReachabilityConfig rc;
+    rc.collision_radius_m = ctx.collision_radius_m;
+    rc.access_radius_m = config_.access_radius_m > 0.0 ? config_.access_radius_m : 0.5 * ctx.camera.d_max_m;
+    rc.start_recovery_radius_m = config_.paths.start_recovery_radius_m;
+    rc.box_faces_are_obstacles = config_.paths.box_faces_are_obstacles;
+    const FrontierReachabilityConfig& old = reach_.config();
+    if (old.collision_radius_m != rc.collision_radius_m || old.access_radius_m != rc.access_radius_m ||
+        old.start_recovery_radius_m != rc.start_recovery_radius_m ||
+        old.box_faces_are_obstacles != rc.box_faces_are_obstacles)
+      reach_.setConfig(rc);
+    reach_.update(map, *ctx.distance_field, ctx.p_W);
+    // Set-aside frontiers lapse when they are frontiers no more or are reached another way.
+    for (auto it = set_aside_.begin(); it != set_aside_.end();) {
+      if (reach_.accessPose(it->first) != it->second) it = set_aside_.erase(it);
+      else ++it;
+    }
+    countFrontiers(&result);
+  }
+  auto setAside = [&](std::size_t f) -> bool {
+    return set_aside_.count(f) != 0;
+  };
+
+  // 1. Frontier scores (thesis §2.5.2) and goals (Algorithm 2), among reachable frontiers.
+  std::vector<ScoredFrontier> scores = scorer_.score(map);
   if (scores.empty()) {
     result.status = PlanResult::Status::kExplorationComplete;
     result.reason = "no frontier left";
     return result;
   }
-  const GoalSet goals = GoalExtractor(config_.goals).extract(scores, ctx.seed);
+  if (config_.reachable_goals) {
+    scores.erase(std::remove_if(scores.begin(), scores.end(),
+                                [&](const ScoredFrontier& f) { return !reach_.frontierReachable(f.voxel) || setAside(f.voxel); }),
+                 scores.end());
+  }
+  const GoalSet goals = scores.empty() ? GoalSet{} : GoalExtractor(config_.goals).extract(scores, ctx.seed);
   result.goals_considered = goals.goals.size();
 
   ViewGainConfig vg;
@@ -108,67 +164,168 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
     double gain_per_s = 0.0;
     std::size_t goal = 0;
     bool exact = false;
+    bool global = false;
+    std::uint32_t pose = FrontierReachability::kUnreached;
   };
-  // 2. Paths to every goal, the view gain at their ends and the gain per time (eq. 2.3–2.6);
-  // a second round with a larger budget if no goal yields unknown volume.
   Candidate best;
   bool have_best = false;
-  for (int round = 0; round < 2 && !have_best; ++round) {
-    RrtStarConfig pc = config_.paths;
-    // The caller's iteration budget bounds RRT* unless the planner's own setting does.
-    if (pc.max_iterations == 0 && ctx.budget.max_iterations > 0) pc.max_iterations = static_cast<int>(ctx.budget.max_iterations);
-    pc.goal_radius_m = 0.5 * ctx.camera.d_max_m;  // thesis §2.5.4: within d_max/2 of the goal
-    pc.collision_radius_m = ctx.collision_radius_m;
-    if (round == 1) {
-      pc.budget_s *= config_.retry_budget_factor;
-      if (pc.max_iterations > 0) pc.max_iterations = static_cast<int>(pc.max_iterations * config_.retry_budget_factor);
+  // Gain per time of a path (eq. 2.3–2.6); fills the evaluation, keeps the best (ties keep
+  // the earlier: deterministic).
+  auto consider = [&](Candidate c, GoalEvaluation& ev) {
+    if ((c.path.front() - ctx.p_W).norm() > 1e-9) c.path.insert(c.path.begin(), ctx.p_W);
+    c.view = computeViewGain(map, c.path.back(), vg);
+    ev.path_found = true;
+    ev.exact = c.exact;
+    ev.global = c.global;
+    ev.view_W = c.path.back();
+    ev.gain_m3 = c.view.gain_m3;
+    if (c.view.gain_m3 <= 0.0) return false;
+    c.time_s = std::max(pathFlightTime(c.path, ctx.yaw_rad, c.view.best_yaw_rad, ctx.limits), 1e-3);
+    c.gain_per_s = c.view.gain_m3 / c.time_s;  // thesis eq. 2.5
+    ev.time_s = c.time_s;
+    ev.gain_per_s = c.gain_per_s;
+    if (!have_best || c.gain_per_s > best.gain_per_s) {  // thesis eq. 2.6
+      best = std::move(c);
+      have_best = true;
     }
-    const RrtStarPaths paths(map, *ctx.distance_field, pc);
+    return true;
+  };
+
+  RrtStarConfig pc = config_.paths;
+  // The caller's iteration budget bounds RRT* unless the planner's own setting does.
+  if (pc.max_iterations == 0 && ctx.budget.max_iterations > 0) pc.max_iterations = static_cast<int>(ctx.budget.max_iterations);
+  pc.goal_radius_m = 0.5 * ctx.camera.d_max_m;  // thesis §2.5.4: within d_max/2 of the goal
+  pc.collision_radius_m = ctx.collision_radius_m;
+  const RrtStarPaths base_paths(map, *ctx.distance_field, pc);
+  auto motionValid = [&](const Vec3& a, const Vec3& b) { return base_paths.isMotionValid(a, b); };
+
+  // 2. Paths to every goal (RRT*), the view gain at their ends and the gain per time. A goal
+  // RRT* does not reach in its budget flies the global path when it is reachable; without
+  // global paths, a second round with a larger budget if no goal yields unknown volume.
+  const int rounds = config_.global_paths ? 1 : 2;
+  for (int round = 0; round < rounds && !have_best && !goals.goals.empty(); ++round) {
+    RrtStarConfig rpc = pc;
+    if (round == 1) {
+      rpc.budget_s *= config_.retry_budget_factor;
+      if (rpc.max_iterations > 0) rpc.max_iterations = static_cast<int>(rpc.max_iterations * config_.retry_budget_factor);
+    }
+    const RrtStarPaths round_paths(map, *ctx.distance_field, rpc);
     result.evaluations.assign(goals.goals.size(), GoalEvaluation{});
     for (std::size_t g = 0; g < goals.goals.size(); ++g) {
       GoalEvaluation& ev = result.evaluations[g];
       ev.goal_W = goals.goals[g].p_W;
-      const PathResult pr = paths.plan(ctx.p_W, goals.goals[g].p_W, subSeed(ctx.seed, 2 * g + static_cast<std::size_t>(round)));
-      if (!pr.found || pr.waypoints_W.empty()) continue;
-      ev.path_found = true;
-      ev.exact = pr.exact;
+      const PathResult pr = round_paths.plan(ctx.p_W, goals.goals[g].p_W, subSeed(ctx.seed, 2 * g + static_cast<std::size_t>(round)));
       Candidate c;
-      c.path = pr.waypoints_W;
-      // A start moved off an obstacle by the path planner: fly there from where we are.
-      if ((c.path.front() - ctx.p_W).norm() > 1e-9) c.path.insert(c.path.begin(), ctx.p_W);
-      c.view = computeViewGain(map, c.path.back(), vg);
-      ev.view_W = c.path.back();
-      ev.gain_m3 = c.view.gain_m3;
-      if (c.view.gain_m3 <= 0.0) continue;
-      c.time_s = std::max(pathFlightTime(c.path, ctx.yaw_rad, c.view.best_yaw_rad, ctx.limits), 1e-3);
-      c.gain_per_s = c.view.gain_m3 / c.time_s;  // thesis eq. 2.5
-      ev.time_s = c.time_s;
-      ev.gain_per_s = c.gain_per_s;
       c.goal = g;
-      c.exact = pr.exact;
-      // Ties keep the earlier goal (the better scored): deterministic.
-      if (!have_best || c.gain_per_s > best.gain_per_s) {  // thesis eq. 2.6
-        best = std::move(c);
-        have_best = true;
+      if (pr.found && !pr.waypoints_W.empty()) {
+        c.path = pr.waypoints_W;
+        c.exact = pr.exact;
       }
+      if (config_.global_paths && !c.exact) {
+        const Index3 gv = map.voxelAt(goals.goals[g].p_W);
+        const std::uint32_t pose = map.contains(gv) ? reach_.accessPose(map.linearIndex(gv)) : FrontierReachability::kUnreached;
+        if (pose != FrontierReachability::kUnreached) {
+          std::vector<Vec3> gp = reach_.pathTo(pose, motionValid);
+          if (gp.size() >= 2) {
+            c.path = std::move(gp);
+            c.exact = true;
+            c.global = true;
+            c.pose = pose;
+          }
+        }
+      }
+      if (c.path.empty()) continue;
+      consider(std::move(c), ev);
     }
   }
-  const bool any_path = std::any_of(result.evaluations.begin(), result.evaluations.end(),
-                                    [](const GoalEvaluation& e) { return e.path_found; });
-  if (!have_best && !any_path) {
-    // Nowhere to go is not "nothing left to see": the vehicle may be boxed in by unknown
-    // space it cannot see from where it is (right above or under it).
+
+  // 3. No goal yields gain: the access poses of the nearest reachable frontiers, a batch at a
+  // time; a pose that sees nothing sets its frontiers aside.
+  std::size_t views_checked = 0;
+  if (!have_best && config_.global_completion) {
+    std::vector<std::pair<double, std::size_t>> by_cost;  // (cost, frontier)
+    for (std::size_t f : reach_.reachableFrontiers())
+      if (!setAside(f)) by_cost.emplace_back(reach_.frontierCost_m(f), f);
+    std::stable_sort(by_cost.begin(), by_cost.end());
+    std::map<std::uint32_t, std::vector<std::size_t>> frontiers_of_pose;
+    std::vector<std::uint32_t> poses;  // nearest first
+    for (const auto& [cost, f] : by_cost) {
+      const std::uint32_t pose = reach_.accessPose(f);
+      auto& list = frontiers_of_pose[pose];
+      if (list.empty()) poses.push_back(pose);
+      list.push_back(f);
+    }
+    for (std::size_t k = 0; k < poses.size() && views_checked < config_.global_views && !have_best; ++k) {
+      ++views_checked;
+      const std::uint32_t pose = poses[k];
+      Candidate c;
+      c.path = reach_.pathTo(pose, motionValid);
+      if (c.path.empty()) continue;
+      // A one-point path (the vehicle is at the pose) is a turn on the spot to the view.
+      c.exact = true;
+      c.global = true;
+      c.pose = pose;
+      c.goal = result.evaluations.size();
+      result.evaluations.emplace_back();
+      result.evaluations.back().goal_W = map.voxelCenter_W(map.indexOf(frontiers_of_pose[pose].front()));
+      if (!consider(std::move(c), result.evaluations.back()))
+        for (std::size_t f : frontiers_of_pose[pose]) set_aside_[f] = pose;
+    }
+  }
+  if (global) countFrontiers(&result);
+  // A global goal chosen again and again while none of its frontiers goes: they cannot be
+  // seen from it.
+  if (have_best && best.global) {
+    std::vector<std::size_t> mine;
+    for (std::size_t f : reach_.reachableFrontiers())
+      if (reach_.accessPose(f) == best.pose && !setAside(f)) mine.push_back(f);
+    PoseVisits& pv = pose_visits_[best.pose];
+    pv.visits = mine.size() < pv.frontiers ? 1 : pv.visits + 1;
+    pv.frontiers = mine.size();
+  }
+  if (have_best && best.global && pose_visits_[best.pose].visits > config_.max_pose_visits) {
+    for (std::size_t f : reach_.reachableFrontiers())
+      if (reach_.accessPose(f) == best.pose) set_aside_[f] = best.pose;
+    pose_visits_.erase(best.pose);
+    countFrontiers(&result);
     result.status = PlanResult::Status::kFailed;
-    result.reason = "no path to any of the " + std::to_string(goals.goals.size()) + " goals (two RRT* rounds)";
+    result.reason = "the access pose of the remaining frontiers there was flown to " +
+                    std::to_string(config_.max_pose_visits) + " times without seeing them: set aside";
     return result;
   }
+
   if (!have_best) {
+    const bool any_path = std::any_of(result.evaluations.begin(), result.evaluations.end(),
+                                      [](const GoalEvaluation& e) { return e.path_found; });
+    if (config_.global_completion) {
+      if (result.frontiers.reachable == 0) {
+        result.status = PlanResult::Status::kExplorationComplete;
+        result.reason = "no reachable frontier (" + std::to_string(result.frontiers.total) + " frontier voxels, " +
+                        std::to_string(result.frontiers.set_aside) + " of them reachable but not observable)";
+      } else if (!reach_.stats().start_found) {
+        result.status = PlanResult::Status::kFailed;
+        result.reason = "no pose within " + std::to_string(config_.paths.start_recovery_radius_m) +
+                        " m of the vehicle keeps the collision radius";
+      } else {
+        result.status = PlanResult::Status::kFailed;
+        result.reason = std::to_string(result.frontiers.reachable) + " reachable frontier voxels remain; none of " +
+                        std::to_string(views_checked) + " access poses checked yields unknown volume";
+      }
+      return result;
+    }
+    if (!any_path) {
+      // Nowhere to go is not "nothing left to see": the vehicle may be boxed in by unknown
+      // space it cannot see from where it is (right above or under it).
+      result.status = PlanResult::Status::kFailed;
+      result.reason = "no path to any of the " + std::to_string(goals.goals.size()) + " goals (two RRT* rounds)";
+      return result;
+    }
     result.status = PlanResult::Status::kExplorationComplete;
     result.reason = "no reachable goal yields unknown volume (" + std::to_string(goals.goals.size()) +
                     " goals, two RRT* rounds)";
     return result;
   }
-  // 3. Yaw per waypoint: the best view at every intermediate waypoint, the chosen view at the
+  // 4. Yaw per waypoint: the best view at every intermediate waypoint, the chosen view at the
   // end, the current heading at the start.
   result.path_W = best.path;
   result.yaw_rad.resize(best.path.size());
@@ -176,7 +333,7 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   for (std::size_t i = 1; i + 1 < best.path.size(); ++i)
     result.yaw_rad[i] = computeViewGain(map, best.path[i], vg_waypoint).best_yaw_rad;
   if (best.path.size() > 1) result.yaw_rad.back() = best.view.best_yaw_rad;
-  // 4. The trajectory (the shared path → trajectory step): yaw limited per segment, the
+  // 5. The trajectory (the shared path → trajectory step): yaw limited per segment, the
   // path's clearance kept, the rest of the turn to the chosen view flown on the spot.
   PathTrajectory flight = pathToTrajectory(best.path, result.yaw_rad, best.view.best_yaw_rad, ctx, config_.trajectory);
   result.yaw_rad = std::move(flight.yaw_rad);
@@ -196,8 +353,12 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   result.predicted_gain_m3 = best.view.gain_m3;
   result.gain_per_s = best.gain_per_s;
   std::ostringstream os;
-  os << "goal " << best.goal << (goals.goals[best.goal].random ? " (random)" : " (best scored)") << ": U = "
-     << best.view.gain_m3 << " m3 in " << best.time_s << " s, " << (best.exact ? "exact" : "approximate") << " path";
+  if (best.goal < goals.goals.size())
+    os << "goal " << best.goal << (goals.goals[best.goal].random ? " (random)" : " (best scored)");
+  else
+    os << "access pose of the nearest reachable frontiers (no goal yields gain)";
+  os << ": U = " << best.view.gain_m3 << " m3 in " << best.time_s << " s, "
+     << (best.global ? "global" : (best.exact ? "exact" : "approximate")) << " path";
   result.reason = os.str();
   return result;
 }

@@ -4,11 +4,14 @@
 // trajectory. Registered as "splat" (builtin_planners.hpp).
 #pragma once
 
+#include <cstdint>
+#include <map>
 #include <memory>
 
 #include "voxplore/lattice/frontier_scorer.hpp"
 #include "voxplore/lattice/goal_extractor.hpp"
 #include "voxplore/planning/exploration_planner.hpp"
+#include "voxplore/planning/frontier_reachability.hpp"
 #include "voxplore/planning/rrt_star_paths.hpp"
 #include "voxplore/planning/view_gain.hpp"
 
@@ -26,10 +29,31 @@ struct SplatPlannerConfig {
   double retry_budget_factor = 4.0;
   MinSnapOptions trajectory;
 
+  // Additions to the thesis (DESIGN §4.5, docs/decisions.md "Every reachable frontier is
+  // visited"), each a switch so that the thesis' RRT*-only planner can still be flown:
+  /// Goals are drawn only among frontiers the global search reaches (FrontierReachability).
+  bool reachable_goals = true;
+  /// A reachable goal whose RRT* path is not exact flies the global path to its access pose
+  /// instead; the second, longer RRT* round is then not needed and not run.
+  bool global_paths = true;
+  /// Completion means no reachable frontier is left (not "no goal yields gain"): when no goal
+  /// yields gain, the access poses of the nearest reachable frontiers are tried, and frontiers
+  /// whose access pose sees no unknown volume are set aside as not observable.
+  bool global_completion = true;
+  /// A frontier is reachable when a pose lies within this of it through known free space;
+  /// 0: half the camera range (the thesis' goal region, §2.5.4). [0, 50] m.
+  double access_radius_m = 0.0;
+  /// Access poses whose view gain is computed per iteration when no goal yields gain, [1, 1000].
+  std::size_t global_views = 40;
+  /// An access pose chosen this many times while its frontiers stay reachable is set aside
+  /// (its frontiers cannot be seen from it), [1, 100].
+  std::size_t max_pose_visits = 3;
+
   /// Settings from key → value text: lambda_m, reach_lambdas, sample_cell_m, r_thresh_m,
   /// max_candidates, n_scores, n_uniform, rrt_budget_s, rrt_range_m, rrt_max_iterations,
   /// rrt_goal_elevation_max_rad, panorama_step_deg, waypoint_panorama_step_deg,
-  /// retry_budget_factor, rrt_start_recovery_m. Throws InvalidArgument naming an unknown key
+  /// retry_budget_factor, rrt_start_recovery_m, reachable_goals, global_paths,
+  /// global_completion (true/false), access_radius_m, global_views, max_pose_visits. Throws InvalidArgument naming an unknown key
   /// or a bad value.
   static SplatPlannerConfig fromParams(const PlannerParams& params);
   void validate() const;
@@ -43,8 +67,22 @@ class SplatPlanner : public ExplorationPlanner {
   const SplatPlannerConfig& config() const { return config_; }
 
  private:
+  /// Frontiers the global search still reaches, counted for the result.
+  void countFrontiers(PlanResult* result) const;
+
   SplatPlannerConfig config_;
   FrontierScorer scorer_;
+  FrontierReachability reach_;
+  /// Frontier voxel → the access pose from which it was found not observable. An entry
+  /// lapses when the voxel stops being a frontier or its access pose changes.
+  std::map<std::size_t, std::uint32_t> set_aside_;
+  /// Access pose → times chosen in a row as a global goal without any of its frontiers
+  /// going, and how many it had then.
+  struct PoseVisits {
+    std::size_t visits = 0;
+    std::size_t frontiers = 0;
+  };
+  std::map<std::uint32_t, PoseVisits> pose_visits_;
 };
 
 }  // namespace voxplore

@@ -1,0 +1,123 @@
+// Which frontiers the vehicle can reach, and how: a global search over the known free space
+// (DESIGN §4.5). The thesis' promise is that SplatPlanner visits every frontier, because
+// RRT* is used only for paths to them (thesis chapter 2); RRT* with a few milliseconds per
+// goal cannot prove that a goal two corridors away is unreachable, so completion and far
+// goals are decided here instead.
+//
+// Two breadth-first waves on the map's grid:
+//  1. Poses: voxels whose distance-field value and distance to the map box faces are at least
+//     the collision radius (the states RRT* accepts), 6-connected to the vehicle. The cost of
+//     a pose is its number of steps from the vehicle (× resolution: an upper bound on the
+//     path length, which the shortened path then improves).
+//  2. Access: from every reached pose at once, through known-free voxels of any clearance,
+//     26-connected, up to the access radius (Chebyshev steps × resolution, so every voxel
+//     reached lies within √3 · access radius of its pose). A frontier — an unknown voxel with
+//     a free face neighbour (OccupancyMap) — is reachable when one of its face neighbours is
+//     a pose or was reached by this wave; its access pose is the pose that wave started from.
+//
+// Both waves cost O(voxels) and a few milliseconds on the FLYBO maps; the result is cached
+// and recomputed only when the map, the field, the vehicle's voxel or the settings change.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <vector>
+
+#include "voxplore/core/distance_field.hpp"
+#include "voxplore/core/occupancy_map.hpp"
+
+namespace voxplore {
+
+struct FrontierReachabilityConfig {
+  /// A pose keeps this clearance from occupied and unknown voxels and from the box faces.
+  double collision_radius_m = 0.3;
+  /// A frontier is reachable when a pose lies within this of it through known free space
+  /// (default: d_max / 2, the goal region of thesis §2.5.4). (0, 50] m.
+  double access_radius_m = 2.5;
+  /// When the vehicle's own voxel is not a pose (a hovering camera never sees right above or
+  /// under itself), the search starts from every pose within this distance that a straight
+  /// line reaches without crossing an occupied voxel. [0, 5] m.
+  double start_recovery_radius_m = 1.0;
+  /// The map box faces are obstacles (as for RRT*).
+  bool box_faces_are_obstacles = true;
+  /// Throws InvalidArgument naming the field, its value and the allowed range.
+  void validate() const;
+};
+
+/// What the search found, for logs and summaries.
+struct ReachabilityStats {
+  bool start_found = false;           ///< a pose was found at or near the vehicle
+  std::size_t poses = 0;              ///< reached poses
+  std::size_t frontiers = 0;          ///< frontier voxels of the map
+  std::size_t reachable_frontiers = 0;
+  bool recomputed = false;            ///< false: the cached result was still valid
+};
+
+class FrontierReachability {
+ public:
+  static constexpr std::uint32_t kUnreached = std::numeric_limits<std::uint32_t>::max();
+
+  explicit FrontierReachability(const FrontierReachabilityConfig& config = {});
+  const FrontierReachabilityConfig& config() const { return config_; }
+  /// Changes the settings (validated); the next update() recomputes.
+  void setConfig(const FrontierReachabilityConfig& config);
+
+  /// Searches from p_W on `map` and `field` (the field must be up to date with the map: throws
+  /// InvalidArgument otherwise, or when p_W is not finite). Nothing is recomputed when the map
+  /// version, the field's map version, the vehicle's voxel and the settings are those of the
+  /// previous call. Both objects must outlive the queries that follow.
+  const ReachabilityStats& update(const OccupancyMap& map, const DistanceField& field, const Vec3& p_W);
+  const ReachabilityStats& stats() const { return stats_; }
+
+  /// Where the search started (the vehicle's position).
+  const Vec3& start_W() const { return start_W_; }
+  /// True when voxel `linear` is a reached pose.
+  bool poseReached(std::size_t linear) const { return linear < pose_steps_.size() && pose_steps_[linear] != kUnreached; }
+  /// Path length bound to a reached pose (steps × resolution, plus the recovery segment);
+  /// +infinity when not reached.
+  double poseCost_m(std::size_t linear) const;
+  /// True when frontier voxel `linear` is reachable (false for any other voxel).
+  bool frontierReachable(std::size_t linear) const { return accessPose(linear) != kUnreached; }
+  /// The access pose of a reachable frontier voxel (kUnreached otherwise).
+  std::uint32_t accessPose(std::size_t linear) const;
+  /// Path cost bound to a reachable frontier: to its access pose, then to the frontier;
+  /// +infinity when it is not reachable.
+  double frontierCost_m(std::size_t linear) const;
+  /// Reachable frontier voxels, ascending.
+  std::vector<std::size_t> reachableFrontiers() const;
+
+  /// The global path from the vehicle to reached pose `pose` (empty if not reached): the
+  /// search's voxel path, then shortened greedily — each waypoint is joined to the farthest
+  /// later one that `motion_valid` accepts (the caller's collision check, e.g. RRT*'s). The
+  /// first waypoint is the vehicle's position; when the search started from a recovered
+  /// pose, the first segment goes there unshortened (it crosses no occupied voxel).
+  std::vector<Vec3> pathTo(std::size_t pose,
+                           const std::function<bool(const Vec3&, const Vec3&)>& motion_valid) const;
+
+ private:
+  bool isPose(std::size_t linear) const;
+  void search();
+
+  FrontierReachabilityConfig config_;
+  const OccupancyMap* map_ = nullptr;
+  const DistanceField* field_ = nullptr;
+  Vec3 start_W_ = Vec3::Zero();
+  // Cache key of the last search.
+  bool valid_ = false;
+  std::uint64_t map_version_ = 0;
+  std::uint64_t field_version_ = 0;
+  const OccupancyMap* cached_map_ = nullptr;
+  std::size_t start_voxel_ = 0;
+  ReachabilityStats stats_;
+  // Wave 1: steps from the start per voxel (kUnreached: not a reached pose); the recovery
+  // distance of each seed, per seed voxel.
+  std::vector<std::uint32_t> pose_steps_;
+  std::vector<std::pair<std::size_t, double>> seeds_;
+  // Wave 2: per voxel, the pose the access wave reached it from, and its Chebyshev steps.
+  std::vector<std::uint32_t> access_pose_;
+  std::vector<std::uint32_t> access_steps_;
+};
+
+}  // namespace voxplore

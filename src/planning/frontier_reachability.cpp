@@ -1,0 +1,306 @@
+#include "voxplore/planning/frontier_reachability.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "voxplore/core/error.hpp"
+#include "voxplore/core/validation.hpp"
+#include "voxplore/core/voxel_ray_walk.hpp"
+
+namespace voxplore {
+
+void FrontierReachabilityConfig::validate() const {
+  requireInRangeOpenLow("frontier_reachability", "collision_radius_m", collision_radius_m, 0.0, 10.0, "m");
+  requireInRangeOpenLow("frontier_reachability", "access_radius_m", access_radius_m, 0.0, 50.0, "m");
+  requireInRange("frontier_reachability", "start_recovery_radius_m", start_recovery_radius_m, 0.0, 5.0, "m");
+}
+
+FrontierReachability::FrontierReachability(const FrontierReachabilityConfig& config) : config_(config) {
+  config_.validate();
+}
+
+void FrontierReachability::setConfig(const FrontierReachabilityConfig& config) {
+  config.validate();
+  config_ = config;
+  valid_ = false;
+}
+
+bool FrontierReachability::isPose(std::size_t linear) const {
+  if (!(field_->distance(linear) >= config_.collision_radius_m)) return false;
+  if (!config_.box_faces_are_obstacles) return true;
+  const Vec3 c = map_->voxelCenter_W(map_->indexOf(linear));
+  const Vec3 lo = c - map_->config().box_min_W, hi = map_->config().box_max_W - c;
+  return std::min(lo.minCoeff(), hi.minCoeff()) >= config_.collision_radius_m;
+}
+
+const ReachabilityStats& FrontierReachability::update(const OccupancyMap& map, const DistanceField& field,
+                                                      const Vec3& p_W) {
+  if (!p_W.allFinite()) throw InvalidArgument("frontier reachability: the vehicle position is not finite");
+  if (field.empty() || field.dims() != map.dims() || field.mapVersion() != map.version()) {
+    std::ostringstream os;
+    os << "frontier reachability: the distance field (map version " << field.mapVersion() << ", "
+       << field.dims().transpose() << " voxels) is not up to date with the map (version " << map.version() << ", "
+       << map.dims().transpose() << " voxels)";
+    throw InvalidArgument(os.str());
+  }
+  const Index3 sv = map.voxelAt(p_W);
+  const std::size_t start_voxel = map.contains(sv) ? map.linearIndex(sv) : std::numeric_limits<std::size_t>::max();
+  map_ = &map;
+  field_ = &field;
+  start_W_ = p_W;
+  if (valid_ && cached_map_ == &map && map_version_ == map.version() && field_version_ == field.mapVersion() &&
+      start_voxel_ == start_voxel) {
+    stats_.recomputed = false;
+    return stats_;
+  }
+  cached_map_ = &map;
+  map_version_ = map.version();
+  field_version_ = field.mapVersion();
+  start_voxel_ = start_voxel;
+  search();
+  valid_ = true;
+  stats_.recomputed = true;
+  return stats_;
+}
+
+void FrontierReachability::search() {
+  const OccupancyMap& map = *map_;
+  const std::size_t n = map.numVoxels();
+  const Index3 dims = map.dims();
+  const double r = map.resolution();
+  const std::ptrdiff_t sx = 1, sy = dims.x(), sz = static_cast<std::ptrdiff_t>(dims.x()) * dims.y();
+  pose_steps_.assign(n, kUnreached);
+  access_pose_.assign(n, kUnreached);
+  access_steps_.assign(n, kUnreached);
+  seeds_.clear();
+  stats_ = ReachabilityStats{};
+  stats_.frontiers = map.numFrontiers();
+
+  // Seeds: the vehicle's voxel, or the poses near it a straight line reaches (recovery).
+  const Index3 sv = map.voxelAt(start_W_);
+  if (map.contains(sv) && isPose(map.linearIndex(sv))) {
+    seeds_.emplace_back(map.linearIndex(sv), 0.0);
+  } else if (config_.start_recovery_radius_m > 0.0) {
+    const double R = config_.start_recovery_radius_m;
+    Index3 lo = map.voxelAt(start_W_ - Vec3::Constant(R)), hi = map.voxelAt(start_W_ + Vec3::Constant(R));
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::max(lo[a], 0);
+      hi[a] = std::min(hi[a], dims[a] - 1);
+    }
+    const Vec3 q0 = (start_W_ - map.origin_W()) / r;
+    for (int z = lo.z(); z <= hi.z(); ++z)
+      for (int y = lo.y(); y <= hi.y(); ++y)
+        for (int x = lo.x(); x <= hi.x(); ++x) {
+          const Index3 c(x, y, z);
+          const std::size_t i = map.linearIndex(c);
+          const double d = (map.voxelCenter_W(c) - start_W_).norm();
+          if (!(d <= R) || !isPose(i)) continue;
+          const Vec3 q1 = c.cast<double>() + Vec3::Constant(0.5);
+          const bool clear = walkSegmentVoxels(q0, q1, SupercoverTies{1e-9}, [&](const Index3& v, double) {
+            return v == sv || !(map.contains(v) && map.state(v) == VoxelState::kOccupied);
+          });
+          if (clear) seeds_.emplace_back(i, d);
+        }
+  }
+  stats_.start_found = !seeds_.empty();
+  if (seeds_.empty()) return;
+
+  // Wave 1: breadth first over poses, face neighbours. A seed enters the wave at the step of
+  // its recovery distance (ceil(d / r)), so steps stay an upper bound of the path length in
+  // voxels and the queue stays ordered by step.
+  std::stable_sort(seeds_.begin(), seeds_.end(),
+                   [](const auto& a, const auto& b) { return a.second < b.second; });
+  auto seedStep = [r](double d) { return static_cast<std::uint32_t>(std::ceil(d / r - 1e-9)); };
+  std::vector<std::uint32_t> queue;
+  queue.reserve(1024);
+  std::size_t head = 0, next_seed = 0;
+  auto pushSeedsUpTo = [&](std::uint32_t step) {
+    while (next_seed < seeds_.size() && seedStep(seeds_[next_seed].second) <= step) {
+      const std::size_t i = seeds_[next_seed++].first;
+      if (pose_steps_[i] != kUnreached) continue;
+      pose_steps_[i] = seedStep(seeds_[next_seed - 1].second);
+      queue.push_back(static_cast<std::uint32_t>(i));
+    }
+  };
+  while (true) {
+    if (head == queue.size()) {
+      if (next_seed == seeds_.size()) break;
+      pushSeedsUpTo(seedStep(seeds_[next_seed].second));
+      continue;
+    }
+    const std::uint32_t cur = queue[head];
+    pushSeedsUpTo(pose_steps_[cur]);  // seeds of this step join before its neighbours are expanded
+    ++head;
+    const std::uint32_t step = pose_steps_[cur] + 1;
+    const Index3 c = map.indexOf(cur);
+    for (int a = 0; a < 3; ++a) {
+      const std::ptrdiff_t s = a == 0 ? sx : (a == 1 ? sy : sz);
+      for (int sgn = -1; sgn <= 1; sgn += 2) {
+        const int nc = c[a] + sgn;
+        if (nc < 0 || nc >= dims[a]) continue;
+        const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(cur) + sgn * s);
+        if (pose_steps_[j] != kUnreached || !isPose(j)) continue;
+        pose_steps_[j] = step;
+        queue.push_back(static_cast<std::uint32_t>(j));
+      }
+    }
+  }
+  stats_.poses = queue.size();
+
+  // Wave 2: from every reached pose at once, through known-free voxels, 26 neighbours, up to
+  // the access radius in Chebyshev steps. Poses are reached at step 0 from themselves.
+  const auto max_steps = static_cast<std::uint32_t>(std::floor(config_.access_radius_m / r + 1e-9));
+  std::vector<std::uint32_t> wave;
+  wave.reserve(queue.size());
+  for (std::uint32_t p : queue) {
+    access_pose_[p] = p;
+    access_steps_[p] = 0;
+  }
+  // Only poses with a non-pose neighbour can spread: start from those (same result, less work).
+  for (std::uint32_t p : queue) {
+    const Index3 c = map.indexOf(p);
+    bool border = false;
+    for (int a = 0; a < 3 && !border; ++a)
+      for (int sgn = -1; sgn <= 1 && !border; sgn += 2) {
+        const int nc = c[a] + sgn;
+        if (nc < 0 || nc >= dims[a]) continue;
+        const std::ptrdiff_t s = a == 0 ? sx : (a == 1 ? sy : sz);
+        border = pose_steps_[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(p) + sgn * s)] == kUnreached;
+      }
+    if (border) wave.push_back(p);
+  }
+  for (std::size_t h = 0; h < wave.size(); ++h) {
+    const std::uint32_t cur = wave[h];
+    const std::uint32_t step = access_steps_[cur] + 1;
+    if (step > max_steps) continue;
+    const Index3 c = map.indexOf(cur);
+    for (int dz = -1; dz <= 1; ++dz) {
+      if (c.z() + dz < 0 || c.z() + dz >= dims.z()) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        if (c.y() + dy < 0 || c.y() + dy >= dims.y()) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (c.x() + dx < 0 || c.x() + dx >= dims.x()) continue;
+          const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(cur) + dx * sx + dy * sy + dz * sz);
+          if (access_pose_[j] != kUnreached || map.voxel(j).state != VoxelState::kFree) continue;
+          access_pose_[j] = access_pose_[cur];
+          access_steps_[j] = step;
+          wave.push_back(static_cast<std::uint32_t>(j));
+        }
+      }
+    }
+  }
+  for (std::size_t f : map.frontierIndices())
+    if (frontierReachable(f)) ++stats_.reachable_frontiers;
+}
+
+std::uint32_t FrontierReachability::accessPose(std::size_t linear) const {
+  if (!map_ || linear >= access_pose_.size() || !map_->isFrontier(map_->indexOf(linear))) return kUnreached;
+  // The neighbour the access wave reached first (fewest steps, then the lowest pose cost).
+  const OccupancyMap& map = *map_;
+  const Index3 c = map.indexOf(linear);
+  std::uint32_t best = kUnreached;
+  std::uint64_t best_key = std::numeric_limits<std::uint64_t>::max();
+  for (int a = 0; a < 3; ++a)
+    for (int sgn = -1; sgn <= 1; sgn += 2) {
+      Index3 nb = c;
+      nb[a] += sgn;
+      if (!map.contains(nb)) continue;
+      const std::size_t j = map.linearIndex(nb);
+      if (access_pose_[j] == kUnreached) continue;
+      const std::uint64_t key = (static_cast<std::uint64_t>(access_steps_[j]) << 32) | pose_steps_[access_pose_[j]];
+      if (key < best_key) {
+        best_key = key;
+        best = access_pose_[j];
+      }
+    }
+  return best;
+}
+
+double FrontierReachability::poseCost_m(std::size_t linear) const {
+  if (!poseReached(linear)) return std::numeric_limits<double>::infinity();
+  return pose_steps_[linear] * map_->resolution();
+}
+
+double FrontierReachability::frontierCost_m(std::size_t linear) const {
+  const std::uint32_t pose = accessPose(linear);
+  if (pose == kUnreached) return std::numeric_limits<double>::infinity();
+  return poseCost_m(pose) + (map_->voxelCenter_W(map_->indexOf(linear)) - map_->voxelCenter_W(map_->indexOf(pose))).norm();
+}
+
+std::vector<std::size_t> FrontierReachability::reachableFrontiers() const {
+  std::vector<std::size_t> out;
+  if (!map_) return out;
+  for (std::size_t f : map_->frontierIndices())
+    if (frontierReachable(f)) out.push_back(f);
+  return out;
+}
+
+std::vector<Vec3> FrontierReachability::pathTo(std::size_t pose,
+                                               const std::function<bool(const Vec3&, const Vec3&)>& motion_valid) const {
+  std::vector<Vec3> out;
+  if (!poseReached(pose)) return out;
+  const OccupancyMap& map = *map_;
+  // Down the steps to a seed that entered the wave at its own step.
+  std::vector<std::size_t> voxels{pose};
+  std::vector<std::pair<std::size_t, double>> by_voxel = seeds_;
+  std::sort(by_voxel.begin(), by_voxel.end());
+  auto seedStepOf = [&](std::size_t v) -> std::uint32_t {
+    const auto it = std::lower_bound(by_voxel.begin(), by_voxel.end(), std::make_pair(v, -1.0));
+    if (it == by_voxel.end() || it->first != v) return kUnreached;
+    return static_cast<std::uint32_t>(std::ceil(it->second / map.resolution() - 1e-9));
+  };
+  while (true) {
+    const std::size_t v = voxels.back();
+    const std::uint32_t s = pose_steps_[v];
+    if (seedStepOf(v) == s) break;
+    const Index3 c = map.indexOf(v);
+    std::size_t down = v;
+    for (int a = 0; a < 3 && down == v; ++a)
+      for (int sgn = -1; sgn <= 1 && down == v; sgn += 2) {
+        Index3 nb = c;
+        nb[a] += sgn;
+        if (!map.contains(nb)) continue;
+        const std::size_t j = map.linearIndex(nb);
+        if (pose_steps_[j] != kUnreached && pose_steps_[j] + 1 == s) down = j;
+      }
+    if (down == v) break;  // cannot happen in a breadth-first wave; stop rather than loop
+    voxels.push_back(down);
+  }
+  std::reverse(voxels.begin(), voxels.end());
+  std::vector<Vec3> raw;
+  raw.reserve(voxels.size() + 1);
+  raw.push_back(start_W_);
+  const bool recovered = map.voxelAt(start_W_) != map.indexOf(voxels.front());
+  for (std::size_t i = 0; i < voxels.size(); ++i) {
+    if (i == 0 && !recovered) continue;  // the vehicle is in the first voxel: start from where it is
+    raw.push_back(map.voxelCenter_W(map.indexOf(voxels[i])));
+  }
+  // Greedy shortening from the first point the wave guarantees (the recovered seed, if any).
+  const std::size_t anchor = recovered ? 1 : 0;
+  out.assign(raw.begin(), raw.begin() + static_cast<std::ptrdiff_t>(anchor) + 1);
+  // A shortened path runs along the clearance limit wherever it cuts a corner, and the
+  // smooth trajectory through it bulges further out: where the room allows, the segments
+  // keep one voxel more (checked on the field), else the caller's check alone.
+  const double wide = config_.collision_radius_m + map.resolution();
+  auto wideValid = [&](const Vec3& a, const Vec3& b) {
+    const Vec3 qa = (a - map.origin_W()) / map.resolution(), qb = (b - map.origin_W()) / map.resolution();
+    return walkSegmentVoxels(qa, qb, SupercoverTies{1e-9}, [&](const Index3& c, double) {
+      return map.contains(c) && field_->distance(map.linearIndex(c)) >= wide;
+    });
+  };
+  std::size_t i = anchor;
+  while (i + 1 < raw.size()) {
+    std::size_t j = i + 1;
+    if (wideValid(raw[i], raw[j])) {
+      while (j + 1 < raw.size() && wideValid(raw[i], raw[j + 1])) ++j;
+    } else {
+      while (j + 1 < raw.size() && motion_valid(raw[i], raw[j + 1])) ++j;
+    }
+    out.push_back(raw[j]);
+    i = j;
+  }
+  return out;
+}
+
+}  // namespace voxplore

@@ -1,0 +1,263 @@
+// Tests of FrontierReachability (DESIGN §4.5) on hand-built maps: exact pose counts in a box,
+// a 30 m corridor with bends, a room behind a door narrower than the vehicle, the start
+// recovery, the cache and bad input. Paths are re-checked independently: every segment
+// sampled every 1 cm on the distance field.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "voxplore/core/distance_field.hpp"
+#include "voxplore/core/error.hpp"
+#include "voxplore/core/occupancy_map.hpp"
+#include "voxplore/planning/frontier_reachability.hpp"
+#include "voxplore/planning/rrt_star_paths.hpp"
+
+namespace voxplore {
+namespace {
+
+void fillBox(OccupancyMap& map, const Vec3& lo, const Vec3& hi, VoxelState s) {
+  for (int z = 0; z < map.dims().z(); ++z)
+    for (int y = 0; y < map.dims().y(); ++y)
+      for (int x = 0; x < map.dims().x(); ++x) {
+        const Index3 c(x, y, z);
+        const Vec3 p = map.voxelCenter_W(c);
+        if ((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all()) map.setState(c, s);
+      }
+}
+
+MapConfig boxConfig(const Vec3& lo, const Vec3& hi) {
+  MapConfig c;
+  c.box_min_W = lo;
+  c.box_max_W = hi;
+  c.resolution_m = 0.1;
+  return c;
+}
+
+DistanceField fieldOf(const OccupancyMap& map) {
+  DistanceField edf(1.0);
+  edf.computeFull(map);
+  return edf;
+}
+
+FrontierReachabilityConfig radius(double r) {
+  FrontierReachabilityConfig c;
+  c.collision_radius_m = r;
+  return c;
+}
+
+/// Independent check: every point of the path, sampled every 1 cm, keeps the clearance.
+void expectClear(const OccupancyMap& map, const DistanceField& edf, const std::vector<Vec3>& path, double clearance,
+                 std::size_t from_segment) {
+  for (std::size_t i = from_segment + 1; i < path.size(); ++i) {
+    const double len = (path[i] - path[i - 1]).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(len / 0.01)));
+    for (int k = 0; k <= n; ++k) {
+      const Vec3 p = path[i - 1] + (path[i] - path[i - 1]) * (static_cast<double>(k) / n);
+      ASSERT_GE(edf.distanceAt(map, p), clearance) << "segment " << i << " at " << p.transpose();
+    }
+  }
+}
+
+double lengthOf(const std::vector<Vec3>& path) {
+  double l = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) l += (path[i] - path[i - 1]).norm();
+  return l;
+}
+
+TEST(FrontierReachability, PosesOfAClosedBoxAreExactlyTheVoxelsClearOfItsShell) {
+  // 3 m cube, occupied shell one voxel thick, free inside. With radius 0.25 m a voxel i (per
+  // axis) is a pose when i·0.1 ≥ 0.25 from the shell and (i + 0.5)·0.1 ≥ 0.25 from the box
+  // face: i ∈ [3, n − 4], so (n − 6)³ poses for n = 30.
+  OccupancyMap map(boxConfig(Vec3::Zero(), Vec3::Constant(3.0)));
+  fillBox(map, Vec3::Constant(-1), Vec3::Constant(4), VoxelState::kOccupied);
+  fillBox(map, Vec3::Constant(0.1), Vec3::Constant(2.9), VoxelState::kFree);
+  map.commitUpdate();
+  const DistanceField edf = fieldOf(map);
+  FrontierReachability reach(radius(0.25));
+  const ReachabilityStats& s = reach.update(map, edf, Vec3(1.55, 1.55, 1.55));
+  EXPECT_TRUE(s.start_found);
+  EXPECT_EQ(s.poses, 24u * 24u * 24u);
+  EXPECT_EQ(s.frontiers, 0u);
+  EXPECT_EQ(s.reachable_frontiers, 0u);
+  // The cost is the breadth-first step count: 6 steps to the voxel 0.6 m away along x.
+  EXPECT_DOUBLE_EQ(reach.poseCost_m(map.linearIndex(Index3(21, 15, 15))), 0.6000000000000001);
+  EXPECT_TRUE(std::isinf(reach.poseCost_m(map.linearIndex(Index3(2, 15, 15)))));
+}
+
+/// A serpentine corridor 1.2 m wide: five legs of about 7 m joined by bends, 2 m high, walls
+/// occupied, the corridor known free except its last 1.5 m, which is unknown.
+struct Corridor {
+  OccupancyMap map{boxConfig(Vec3(0.0, 0.0, 0.0), Vec3(10.0, 10.0, 2.0))};
+  Vec3 start_W{1.0, 1.0, 1.0};
+  Vec3 end_W{9.0, 9.0, 1.0};
+};
+
+Corridor makeCorridor() {
+  Corridor c;
+  OccupancyMap& m = c.map;
+  fillBox(m, Vec3::Constant(-1), Vec3::Constant(11), VoxelState::kOccupied);
+  // Legs along x at y ≈ 1, 3, 5, 7, 9, joined alternately at the right and the left end.
+  const double z0 = 0.15, z1 = 1.85;
+  for (int leg = 0; leg < 5; ++leg) {
+    const double y = 1.0 + 2.0 * leg;
+    fillBox(m, Vec3(0.4, y - 0.6, z0), Vec3(9.6, y + 0.6, z1), VoxelState::kFree);
+    if (leg < 4) {
+      const double x = leg % 2 == 0 ? 9.0 : 1.0;
+      fillBox(m, Vec3(x - 0.6, y, z0), Vec3(x + 0.6, y + 2.0, z1), VoxelState::kFree);
+    }
+  }
+  // The last leg (y ≈ 9, flown from x = 1 towards x = 9): its far end is unexplored.
+  fillBox(m, Vec3(8.0, 8.3, z0), Vec3(9.6, 9.7, z1), VoxelState::kUnknown);
+  m.commitUpdate();
+  return c;
+}
+
+TEST(FrontierReachability, FarGoalAlongACorridorWithBendsGetsACollisionFreePath) {
+  const Corridor c = makeCorridor();
+  const DistanceField edf = fieldOf(c.map);
+  FrontierReachabilityConfig cfg = radius(0.45);
+  FrontierReachability reach(cfg);
+  const ReachabilityStats& s = reach.update(c.map, edf, c.start_W);
+  ASSERT_TRUE(s.start_found);
+  ASSERT_GT(s.frontiers, 0u);
+  EXPECT_EQ(s.reachable_frontiers, s.frontiers);  // the unknown end is in the corridor
+  // The frontier voxel facing the corridor at the unknown end, on the corridor's axis.
+  const std::size_t f = c.map.linearIndex(c.map.voxelAt(Vec3(8.05, 9.05, 1.05)));
+  ASSERT_TRUE(c.map.isFrontier(c.map.indexOf(f)));
+  ASSERT_TRUE(reach.frontierReachable(f));
+  const std::uint32_t pose = reach.accessPose(f);
+  const Vec3 pose_W = c.map.voxelCenter_W(c.map.indexOf(pose));
+  EXPECT_LE((pose_W - c.map.voxelCenter_W(c.map.indexOf(f))).norm(), std::sqrt(3.0) * cfg.access_radius_m);
+
+  RrtStarConfig rc;
+  rc.collision_radius_m = cfg.collision_radius_m;
+  const RrtStarPaths rrt(c.map, edf, rc);
+  const std::vector<Vec3> path =
+      reach.pathTo(pose, [&](const Vec3& a, const Vec3& b) { return rrt.isMotionValid(a, b); });
+  ASSERT_GE(path.size(), 10u);  // at least two waypoints per bend
+  EXPECT_EQ(path.front(), c.start_W);
+  EXPECT_EQ(path.back(), pose_W);
+  expectClear(c.map, edf, path, cfg.collision_radius_m, 0);
+  // About 45 m of corridor to the access pose: the path follows it, shortened (never longer
+  // than the breadth-first bound).
+  const double length = lengthOf(path);
+  EXPECT_GE(length, 30.0);
+  EXPECT_LE(length, reach.poseCost_m(pose) + 1e-9);
+}
+
+TEST(FrontierReachability, RoomBehindADoorNarrowerThanTheVehicleIsSeenNotEntered) {
+  // Two rooms split by a wall at x = 5 with a 0.5 m door; the far room is known free for
+  // 1 m behind the door, unknown beyond, with a known free pocket deep inside (seen through
+  // a gap earlier, say). Poses need 0.45 m: the door (0.25 m half width) cannot be passed.
+  // Frontiers within the access radius of the door are reachable (they can be seen through
+  // it); the pocket's frontiers are not (no known free space leads there).
+  OccupancyMap map(boxConfig(Vec3::Zero(), Vec3(10.0, 6.0, 2.5)));
+  fillBox(map, Vec3::Constant(-1), Vec3::Constant(11), VoxelState::kOccupied);
+  fillBox(map, Vec3(0.15, 0.15, 0.15), Vec3(4.9, 5.85, 2.35), VoxelState::kFree);
+  fillBox(map, Vec3(4.9, 2.78, 0.15), Vec3(5.1, 3.22, 2.0), VoxelState::kFree);  // door
+  fillBox(map, Vec3(5.15, 0.15, 0.15), Vec3(9.85, 5.85, 2.35), VoxelState::kUnknown);
+  fillBox(map, Vec3(5.15, 2.0, 0.15), Vec3(6.1, 4.0, 2.35), VoxelState::kFree);
+  fillBox(map, Vec3(8.0, 2.5, 0.5), Vec3(9.0, 3.5, 1.5), VoxelState::kFree);  // pocket
+  map.commitUpdate();
+  const DistanceField edf = fieldOf(map);
+  FrontierReachability reach(radius(0.45));
+  reach.update(map, edf, Vec3(2.0, 3.0, 1.2));
+  for (int z = 0; z < map.dims().z(); ++z)
+    for (int y = 0; y < map.dims().y(); ++y)
+      for (int x = 49; x < map.dims().x(); ++x)
+        ASSERT_FALSE(reach.poseReached(map.linearIndex(Index3(x, y, z)))) << x << " " << y << " " << z;
+  const std::size_t near = map.linearIndex(map.voxelAt(Vec3(6.15, 3.05, 1.05)));
+  const std::size_t pocket = map.linearIndex(map.voxelAt(Vec3(7.95, 3.05, 1.05)));
+  ASSERT_TRUE(map.isFrontier(map.indexOf(near)));
+  ASSERT_TRUE(map.isFrontier(map.indexOf(pocket)));
+  // 6.15 m is at most 1.6 m past the last poses (x < 4.9 − 0.45 + one voxel): within 2.5 m.
+  EXPECT_TRUE(reach.frontierReachable(near));
+  EXPECT_FALSE(reach.frontierReachable(pocket));
+  const std::size_t reachable = reach.stats().reachable_frontiers;
+  EXPECT_GT(reachable, 0u);
+  EXPECT_LT(reachable, reach.stats().frontiers);
+  // With a 0.5 m access radius only frontiers right at the door could count: none does.
+  FrontierReachabilityConfig small = radius(0.45);
+  small.access_radius_m = 0.5;
+  reach.setConfig(small);
+  reach.update(map, edf, Vec3(2.0, 3.0, 1.2));
+  EXPECT_FALSE(reach.frontierReachable(near));
+  EXPECT_EQ(reach.stats().reachable_frontiers, 0u);
+}
+
+TEST(FrontierReachability, StartNextToUnknownIsRecoveredToTheNearestPoses) {
+  // Open box with an unknown column around the start (the unseen cone under a camera): the
+  // start voxel is no pose; the search starts from the poses within 1 m.
+  OccupancyMap map(boxConfig(Vec3::Zero(), Vec3(6.0, 6.0, 3.0)));
+  fillBox(map, Vec3::Constant(-1), Vec3::Constant(11), VoxelState::kOccupied);
+  fillBox(map, Vec3::Constant(0.15), Vec3(5.85, 5.85, 2.85), VoxelState::kFree);
+  fillBox(map, Vec3(2.85, 2.85, 0.15), Vec3(3.15, 3.15, 1.15), VoxelState::kUnknown);
+  map.commitUpdate();
+  const DistanceField edf = fieldOf(map);
+  FrontierReachability reach(radius(0.3));
+  const Vec3 start(3.05, 3.05, 1.25);
+  ASSERT_LT(edf.distanceAt(map, start), 0.3);
+  EXPECT_TRUE(reach.update(map, edf, start).start_found);
+  EXPECT_GT(reach.stats().reachable_frontiers, 0u);
+  const std::size_t goal = map.linearIndex(map.voxelAt(Vec3(5.0, 5.0, 1.5)));
+  const std::vector<Vec3> path = reach.pathTo(goal, [](const Vec3&, const Vec3&) { return true; });
+  ASSERT_GE(path.size(), 3u);
+  EXPECT_EQ(path.front(), start);
+  EXPECT_GE(edf.distanceAt(map, path[1]), 0.3);
+  EXPECT_LE((path[1] - start).norm(), 1.0);
+  // No recovery allowed: nothing is found.
+  FrontierReachabilityConfig none = radius(0.3);
+  none.start_recovery_radius_m = 0.0;
+  reach.setConfig(none);
+  EXPECT_FALSE(reach.update(map, edf, start).start_found);
+  EXPECT_EQ(reach.stats().poses, 0u);
+  EXPECT_TRUE(reach.pathTo(goal, [](const Vec3&, const Vec3&) { return true; }).empty());
+}
+
+TEST(FrontierReachability, ResultIsCachedUntilTheMapOrTheVehicleVoxelChanges) {
+  Corridor c = makeCorridor();
+  DistanceField edf = fieldOf(c.map);
+  FrontierReachability reach(radius(0.45));
+  EXPECT_TRUE(reach.update(c.map, edf, c.start_W).recomputed);
+  EXPECT_FALSE(reach.update(c.map, edf, c.start_W + Vec3(0.01, 0.0, 0.0)).recomputed);
+  EXPECT_TRUE(reach.update(c.map, edf, c.start_W + Vec3(0.5, 0.0, 0.0)).recomputed);
+  const std::size_t before = reach.stats().reachable_frontiers;
+  // Seeing the unknown end of the corridor removes its frontiers.
+  fillBox(c.map, Vec3(8.0, 8.3, 0.15), Vec3(9.6, 9.7, 1.85), VoxelState::kFree);
+  c.map.commitUpdate();
+  EXPECT_THROW(reach.update(c.map, edf, c.start_W), InvalidArgument);  // stale field
+  edf.update(c.map);
+  const ReachabilityStats& s = reach.update(c.map, edf, c.start_W);
+  EXPECT_TRUE(s.recomputed);
+  EXPECT_GT(before, 0u);
+  EXPECT_EQ(s.frontiers, 0u);
+  EXPECT_EQ(s.reachable_frontiers, 0u);
+}
+
+TEST(FrontierReachability, BadInputIsRejectedWithItsName) {
+  const Corridor c = makeCorridor();
+  const DistanceField edf = fieldOf(c.map);
+  FrontierReachability reach;
+  EXPECT_THROW(reach.update(c.map, edf, Vec3(std::nan(""), 0.0, 0.0)), InvalidArgument);
+  EXPECT_THROW(reach.update(c.map, DistanceField(1.0), c.start_W), InvalidArgument);
+  FrontierReachabilityConfig bad;
+  bad.collision_radius_m = 0.0;
+  EXPECT_THROW(FrontierReachability{bad}, InvalidArgument);
+  bad = {};
+  bad.access_radius_m = std::nan("");
+  EXPECT_THROW(reach.setConfig(bad), InvalidArgument);
+  bad = {};
+  bad.start_recovery_radius_m = -1.0;
+  try {
+    reach.setConfig(bad);
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("start_recovery_radius_m"), std::string::npos) << e.what();
+  }
+  // Outside the map: no pose found, no throw.
+  EXPECT_FALSE(reach.update(c.map, edf, Vec3(-50.0, 0.0, 0.0)).start_found);
+}
+
+}  // namespace
+}  // namespace voxplore
