@@ -76,6 +76,7 @@ voxplore_add_test(test_splat_planner voxplore::planning voxplore::sim_world voxp
 voxplore_add_test(test_reconstruction voxplore::recon voxplore::sim_eval voxplore::sim_sensors voxplore::sim_world)
 
 voxplore_add_test(test_report voxplore::sim_eval)
+voxplore_add_test(test_observable_volume voxplore::sim_eval voxplore::sim_world)
 
 # Closed-loop SITL run.
 voxplore_add_test(test_exploration_run voxplore::sim_sitl voxplore::sim_world voxplore::sim_eval yaml-cpp)

@@ -192,12 +192,18 @@ int main(int argc, char** argv) {
       return 2;
     }
 
-    const sim::ObservableVolume obs = sim::computeObservableVolume(scene, mesh, scene.resolution_m, sim::defaultCacheDir());
+    const sim::ObservableVolume obs = sim::computeObservableVolume(
+        scene, mesh, scene.resolution_m,
+        sim::ObservabilityModel::of(scene, scene.collision_radius_m + cfg.planning_margin_voxels * scene.resolution_m +
+                                               cfg.tracking_margin_m),
+        sim::defaultCacheDir());
     const double budget = cfg.time_budget_s > 0.0 ? cfg.time_budget_s : scene.time_budget_s;
     std::printf("scene %s: %s\n", scene.name.c_str(), scene.description.c_str());
-    std::printf("planner %s, seed %llu, budget %.0f s%s, observable volume %.1f m³%s\n", cfg.planner.c_str(),
-                static_cast<unsigned long long>(cfg.seed), budget, cfg.deterministic ? ", deterministic" : "",
-                obs.total_m3, obs.from_cache ? " (cached)" : "");
+    std::printf("planner %s, seed %llu, budget %.0f s%s, observable volume %.1f m³ (%.1f m³ of poses, %.1f m³ seen "
+                "from them)%s\n",
+                cfg.planner.c_str(), static_cast<unsigned long long>(cfg.seed), budget,
+                cfg.deterministic ? ", deterministic" : "", obs.total_m3, obs.reachable_m3, obs.visible_m3,
+                obs.from_cache ? " (cached)" : "");
     std::fflush(stdout);
 
     sim::GroundTruth gt;
