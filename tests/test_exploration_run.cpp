@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -115,11 +116,14 @@ TEST(ObservableVolume, EmptyBoxRoomIsTheWholeBox) {
   s.start.p_W = Vec3(2, 1.5, 1);
   const TriangleMesh mesh = w.toMesh();
   const ObservableVolume v = computeObservableVolume(s, mesh, 0.1);
-  // The walls lie on the box faces: the outer voxel layer touches them (surface, edges and
-  // corners included), the 38 × 28 × 18 voxels inside are reached free space.
-  EXPECT_NEAR(v.reachable_m3, 38 * 28 * 18 * 1e-3, 1e-9);
-  EXPECT_NEAR(v.total_m3, 4.0 * 3.0 * 2.0, 1e-9);
-  EXPECT_EQ(v.count, 40u * 30u * 20u);
+  // The walls lie on the box faces, so the outer voxel layer is occupied. Poses keep 0.48 m
+  // (radius, planning and tracking margins) from the wall voxels' centres and the faces: the
+  // 30 × 20 × 10 voxels from index 5 on. A camera at them sees every voxel but the 344 of the
+  // box's edges and corners (12 edges of 38, 28 or 18 voxels, 8 corners), whose neighbours
+  // towards the room are all wall: no line of sight meets one first.
+  EXPECT_NEAR(v.reachable_m3, 30 * 20 * 10 * 1e-3, 1e-9);
+  EXPECT_EQ(v.count, 40u * 30u * 20u - 344u);
+  EXPECT_NEAR(v.total_m3, (40 * 30 * 20 - 344) * 1e-3, 1e-9);
   EXPECT_EQ(v.dims, (std::array<int, 3>{40, 30, 20}));
   EXPECT_FALSE(v.from_cache);
 }
@@ -147,10 +151,19 @@ TEST(ObservableVolume, SolidsAreNotObservableInsideAndTheCacheReplays) {
   EXPECT_TRUE(b.from_cache);
   EXPECT_EQ(a.mask, b.mask);
   EXPECT_EQ(a.total_m3, b.total_m3);
-  // Solids lying on voxel faces: the layers on both sides of a face touch it (surface), and
-  // the inner layer touches no reached voxel; so exactly the solids' volume is unobservable.
+  // Nothing inside the solids is observable; edges and corners that no line of sight from a
+  // pose meets first are not either (the empty box above counts them exactly): at most 2 %.
   const double solids = 0.5 * 0.5 * 2.5 + 1.4 * 0.8 * 0.8 + 1.0 * 0.8 * 1.1;
-  EXPECT_NEAR(a.total_m3, 7.0 * 5.0 * 2.5 - solids, 1e-9);
+  EXPECT_LT(a.total_m3, 7.0 * 5.0 * 2.5 - solids);
+  EXPECT_GT(a.total_m3, 0.98 * (7.0 * 5.0 * 2.5 - solids));
+  std::size_t inside_solids = 0;
+  for (std::size_t i = 0; i < a.mask.size(); ++i) {
+    const int x = static_cast<int>(i % 70), y = static_cast<int>((i / 70) % 50), z = static_cast<int>(i / 3500);
+    const Vec3 p(-3.5 + 0.1 * (x + 0.5), -2.5 + 0.1 * (y + 0.5), 0.1 * (z + 0.5));
+    const bool in_pillar = p.x() > 0.8 + 0.1 && p.x() < 1.3 - 0.1 && p.y() > -0.3 + 0.1 && p.y() < 0.2 - 0.1;
+    if (a.mask[i] && in_pillar) ++inside_solids;
+  }
+  EXPECT_EQ(inside_solids, 0u);  // the pillar's voxels one layer in from its faces
   // A corrupt cache file is ignored and rewritten.
   for (const auto& e : fs::directory_iterator(cache)) {
     std::ofstream f(e.path(), std::ios::binary | std::ios::trunc);
@@ -205,7 +218,7 @@ TEST(ExplorationRun, ShortDeterministicRunReplaysExploresTheRoomAndWritesItsOutp
     EXPECT_TRUE(fs::exists(out_a / f)) << f;
   const std::size_t volume_rows = csvRows(out_a / "volume.csv", 4);
   EXPECT_GE(volume_rows, static_cast<std::size_t>(a.result.sim_duration_s / 0.1));
-  EXPECT_EQ(csvRows(out_a / "iterations.csv", 9), a.result.iterations);
+  EXPECT_EQ(csvRows(out_a / "iterations.csv", 11), a.result.iterations);
   EXPECT_EQ(csvRows(out_a / "recall.csv", 3), a.result.recall.size());
   EXPECT_EQ(csvRows(out_a / "trajectory.csv", 11), a.result.poses.size());
   const YAML::Node s = YAML::LoadFile((out_a / "summary.json").string());  // JSON is YAML
@@ -272,4 +285,79 @@ TEST(ExplorationRunConfig, YamlOverridesAndErrorsNameFileLineAndKey) {
   EXPECT_NE(message("depth_rate_hz: 12\n").find("must divide depth_rate_hz"), std::string::npos);
   EXPECT_NE(message("render_threads: 0\n").find("render_threads"), std::string::npos);
   fs::remove_all(dir);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Every reachable frontier is visited (DESIGN §4.5): scenes/two_storey.yaml, a corridor with two
+// rooms behind 1.1 m doors on each storey, a stairwell, and a ground-floor closet behind a 0.5 m
+// slit the vehicle cannot pass. RRT* gets 100 iterations per goal (a fifth of what 5 ms allow on
+// one core: the building is small, so the budget is cut to make its far rooms "far"); with the
+// global search the run still enters every room and ends complete, without it (the thesis'
+// planner, the three switches off) it declares completion early.
+
+namespace {
+
+struct BuildingRun {
+  ExplorationRunResult result;
+  std::vector<std::string> rooms_entered;
+  bool closet_entered = false;
+};
+
+BuildingRun flyTwoStorey(bool global_search) {
+  TriangleMesh mesh;
+  const Scene scene = loadScene(std::string(VOXPLORE_SCENE_DIR) + "/two_storey.yaml", &mesh);
+  const ObservableVolume obs = computeObservableVolume(scene, mesh, scene.resolution_m);
+  ExplorationRunConfig cfg = deterministicConfig(1);
+  cfg.planner_params["rrt_max_iterations"] = "100";
+  if (!global_search)
+    for (const char* s : {"reachable_goals", "global_paths", "global_completion"}) cfg.planner_params[s] = "false";
+  ExplorationRun run(scene, mesh, cfg, obs, nullptr);
+  BuildingRun b;
+  b.result = run.run();
+  // Rooms as boxes a flown pose must enter by 0.5 m (x0, y0, z0, x1, y1, z1); the closet
+  // behind the slit is x < -1.05, y > 1.1 on the ground floor.
+  struct Room {
+    const char* name;
+    double x0, y0, z0, x1, y1, z1;
+  };
+  const Room rooms[] = {{"ground A", -4.5, -1.5, 0.0, -1.05, 1.0, 2.5},
+                        {"ground B", -0.95, -1.5, 0.0, 2.5, 3.0, 2.5},
+                        {"upper C", -4.5, -1.5, 2.7, -1.05, 3.0, 5.2},
+                        {"upper D", -0.95, -1.5, 2.7, 2.5, 3.0, 5.2}};
+  for (const Room& r : rooms) {
+    const bool in = std::any_of(b.result.poses.begin(), b.result.poses.end(), [&](const PoseSample& s) {
+      return s.p_W.x() > r.x0 && s.p_W.x() < r.x1 && s.p_W.y() > r.y0 + 0.5 && s.p_W.y() < r.y1 &&
+             s.p_W.z() > r.z0 && s.p_W.z() < r.z1;
+    });
+    if (in) b.rooms_entered.emplace_back(r.name);
+  }
+  b.closet_entered = std::any_of(b.result.poses.begin(), b.result.poses.end(), [](const PoseSample& s) {
+    return s.p_W.x() < -1.05 && s.p_W.y() > 1.1 && s.p_W.z() < 2.5;
+  });
+  std::printf("two storeys, global search %s: coverage %.4f at %.1f s (%s), rooms entered %zu, %lld of %lld "
+              "frontier voxels reachable at the end, %zu iterations\n",
+              global_search ? "on" : "off", b.result.coverage, b.result.sim_duration_s, b.result.end_reason.c_str(),
+              b.rooms_entered.size(), b.result.reachable_frontiers_at_end, b.result.frontiers_at_end,
+              b.result.iterations);
+  return b;
+}
+
+}  // namespace
+
+TEST(ExplorationRun, EveryRoomOfATwoStoreyBuildingIsEnteredAndTheThesisPlannerStopsEarly) {
+  const BuildingRun on = flyTwoStorey(true);
+  EXPECT_EQ(on.result.end_reason, "exploration complete");
+  EXPECT_EQ(on.result.collisions, 0u) << "at " << on.result.collision_p_W.transpose();
+  EXPECT_EQ(on.rooms_entered.size(), 4u);
+  EXPECT_FALSE(on.closet_entered);  // seen through the slit, never flown into
+  EXPECT_GE(on.result.coverage, 0.99);
+  EXPECT_EQ(on.result.reachable_frontiers_at_end, 0);
+  EXPECT_LT(on.result.sim_duration_s, 400.0);
+
+  const BuildingRun off = flyTwoStorey(false);
+  EXPECT_EQ(off.result.end_reason, "exploration complete");  // declared, though it is not
+  EXPECT_LT(off.result.coverage, 0.95);
+  EXPECT_LT(off.result.sim_duration_s, on.result.sim_duration_s);
+  EXPECT_EQ(off.result.reachable_frontiers_at_end, -1);  // the thesis planner does not know
+  EXPECT_FALSE(off.closet_entered);
 }

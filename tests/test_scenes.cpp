@@ -353,12 +353,14 @@ TEST(SceneFile, ObjMeshesRelativeToTheFileWithCaps) {
 
 TEST(SceneRegistry, NamesAndLookup) {
   const std::vector<std::string> names = builtinSceneNames();
-  ASSERT_EQ(names.size(), 16u);
+  ASSERT_EQ(names.size(), 17u);
   EXPECT_EQ(names.front(), "maze");
   EXPECT_EQ(names[10], "powerplant");
   EXPECT_EQ(names[14], "powerplant_gazebo");
-  EXPECT_EQ(names.back(), "test_room");
+  EXPECT_EQ(names[15], "test_room");
+  EXPECT_EQ(names.back(), "two_storey");
   EXPECT_EQ(builtinScene("test_room", kSceneDir).time_budget_s, 60.0);
+  EXPECT_EQ(builtinScene("two_storey", kSceneDir).time_budget_s, 400.0);
   const std::string msg = errorOf<InvalidArgument>([] { builtinScene("mazee", kSceneDir); });
   EXPECT_TRUE(contains(msg, "unknown scene \"mazee\"")) << msg;
   EXPECT_TRUE(contains(msg, "maze, offices_a")) << msg;

@@ -70,6 +70,8 @@ std::string summaryJson(const ExplorationRunResult& r) {
   o << "  \"time_to_99_s\": " << num(r.t99_s) << ",\n";
   o << "  \"distance_flown_m\": " << num(r.distance_flown_m) << ",\n";
   o << "  \"planner_iterations\": " << r.iterations << ",\n";
+  o << "  \"frontiers_at_end\": " << r.frontiers_at_end << ",\n";
+  o << "  \"reachable_frontiers_at_end\": " << r.reachable_frontiers_at_end << ",\n";
   o << "  \"collisions\": " << r.collisions;
   if (r.collisions > 0) {
     o << ",\n  \"first_collision\": {\"t_s\": " << num(r.collision_t_s) << ", \"p_W\": [" << num(r.collision_p_W.x())
@@ -122,13 +124,13 @@ void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, con
   {
     const fs::path p = dir / "iterations.csv";
     std::ofstream f = openOut(p);
-    f << "t_s,compute_ms,charged_s,goals,status,gain_m3,gain_per_s,trajectory_s,reason\n";
+    f << "t_s,compute_ms,charged_s,goals,status,gain_m3,gain_per_s,trajectory_s,frontiers,reachable_frontiers,reason\n";
     char line[256];
     for (const IterationRecord& it : r.iteration_log) {
       // Compute time is wall clock: left out of deterministic runs' replayable files.
-      std::snprintf(line, sizeof line, "%.3f,%.3f,%.3f,%zu,%s,%.6f,%.6f,%.3f,", it.t_s,
+      std::snprintf(line, sizeof line, "%.3f,%.3f,%.3f,%zu,%s,%.6f,%.6f,%.3f,%lld,%lld,", it.t_s,
                     r.deterministic ? 0.0 : it.compute_ms, it.charged_s, it.goals, it.status.c_str(), it.gain_m3,
-                    it.gain_per_s, it.trajectory_s);
+                    it.gain_per_s, it.trajectory_s, it.frontiers, it.reachable_frontiers);
       std::string reason = it.reason;  // CSV-quoted
       for (std::size_t i = 0; (i = reason.find('"', i)) != std::string::npos; i += 2) reason.insert(i, 1, '"');
       f << line << '"' << reason << "\"\n";

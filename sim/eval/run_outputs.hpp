@@ -40,6 +40,10 @@ struct IterationRecord {
   double gain_per_s = 0.0;    ///< g = U / T of the chosen path
   double trajectory_s = 0.0;  ///< duration of the trajectory flown next
   std::string reason;         ///< the planner's explanation
+  /// Frontier voxels of the map, and those the planner's global search still reaches (not
+  /// set aside); -1 when the planner does not search globally.
+  long long frontiers = -1;
+  long long reachable_frontiers = -1;
 };
 
 /// One flown pose (trajectory.csv), at the odometry rate.
@@ -70,6 +74,9 @@ struct ExplorationRunResult {
   /// Why the run ended: "exploration complete", "time budget", "collision" or "planner failed".
   std::string end_reason;
   std::size_t iterations = 0;
+  /// Frontiers at the last planner iteration (IterationRecord; -1: not known).
+  long long frontiers_at_end = -1;
+  long long reachable_frontiers_at_end = -1;
   double planning_compute_s = 0.0;   ///< measured wall time of every plan() call
   double wall_time_s = 0.0;
   double real_time_factor = 0.0;     ///< sim_duration / wall_time

@@ -215,6 +215,12 @@ struct ExplorationRun::Impl {
     rec.gain_per_s = pending.gain_per_s;
     for (const MinSnapTrajectory& t : pending.trajectory) rec.trajectory_s += t.duration();
     rec.reason = pending.reason;
+    if (pending.frontiers.known) {
+      rec.frontiers = static_cast<long long>(pending.frontiers.total);
+      rec.reachable_frontiers = static_cast<long long>(pending.frontiers.reachable);
+    }
+    result.frontiers_at_end = rec.frontiers;
+    result.reachable_frontiers_at_end = rec.reachable_frontiers;
     result.iteration_log.push_back(rec);
     result.planning_compute_s += compute_s;
   }

@@ -358,6 +358,7 @@ std::vector<std::string> builtinSceneNames() {
   for (const char* real : {"aws_small_warehouse", "aws_bookstore", "aws_hospital_1f", "powerplant_gazebo"})
     names.emplace_back(real);
   names.emplace_back("test_room");  // the suite's small room (tests/test_exploration_run.cpp)
+  names.emplace_back("two_storey");  // the suite's two-storey building (tests/test_exploration_run.cpp)
   return names;
 }
 

@@ -63,13 +63,14 @@ SplatPlannerConfig SplatPlannerConfig::fromParams(const PlannerParams& params) {
     else if (key == "access_radius_m") c.access_radius_m = parseNumber(key, value);
     else if (key == "global_views") c.global_views = parseCount(key, value);
     else if (key == "max_pose_visits") c.max_pose_visits = parseCount(key, value);
+    else if (key == "max_global_waypoints") c.max_global_waypoints = parseCount(key, value);
     else
       throw InvalidArgument("splat planner: unknown setting '" + key +
                             "'; known: lambda_m, reach_lambdas, sample_cell_m, r_thresh_m, max_candidates, n_scores, "
                             "n_uniform, rrt_budget_s, rrt_range_m, rrt_max_iterations, rrt_goal_elevation_max_rad, "
                             "panorama_step_deg, waypoint_panorama_step_deg, retry_budget_factor, rrt_start_recovery_m, "
                             "reachable_goals, global_paths, global_completion, access_radius_m, global_views, "
-                            "max_pose_visits");
+                            "max_pose_visits, max_global_waypoints");
   }
   c.validate();
   return c;
@@ -91,6 +92,7 @@ void SplatPlannerConfig::validate() const {
   requireInRange("splat planner", "access_radius_m", access_radius_m, 0.0, 50.0, "m (0 = half the camera range)");
   requireInRange("splat planner", "global_views", static_cast<double>(global_views), 1.0, 1000.0, "");
   requireInRange("splat planner", "max_pose_visits", static_cast<double>(max_pose_visits), 1.0, 100.0, "");
+  requireInRange("splat planner", "max_global_waypoints", static_cast<double>(max_global_waypoints), 2.0, 1000.0, "");
 }
 
 SplatPlanner::SplatPlanner(const SplatPlannerConfig& config) : config_(config), scorer_(config.scorer) {
@@ -196,6 +198,9 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   if (pc.max_iterations == 0 && ctx.budget.max_iterations > 0) pc.max_iterations = static_cast<int>(ctx.budget.max_iterations);
   pc.goal_radius_m = 0.5 * ctx.camera.d_max_m;  // thesis §2.5.4: within d_max/2 of the goal
   pc.collision_radius_m = ctx.collision_radius_m;
+  // RRT*'s extra try on the same tree serves goals it only approaches: with global paths those
+  // fly the global path, so one try of the thesis' budget is enough.
+  if (config_.global_paths) pc.retries = 0;
   const RrtStarPaths base_paths(map, *ctx.distance_field, pc);
   auto motionValid = [&](const Vec3& a, const Vec3& b) { return base_paths.isMotionValid(a, b); };
 
@@ -325,6 +330,14 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
                     " goals, two RRT* rounds)";
     return result;
   }
+  // A long global path is flown a leg at a time (the next iteration plans again from its end,
+  // usually towards the same goal): one smooth trajectory through many waypoints costs a
+  // solve that grows with their number, repeated at every clearance repair.
+  double final_yaw = best.view.best_yaw_rad;
+  if (best.global && best.path.size() > config_.max_global_waypoints) {
+    best.path.resize(config_.max_global_waypoints);
+    final_yaw = computeViewGain(map, best.path.back(), vg_waypoint).best_yaw_rad;
+  }
   // 4. Yaw per waypoint: the best view at every intermediate waypoint, the chosen view at the
   // end, the current heading at the start.
   result.path_W = best.path;
@@ -332,10 +345,10 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   result.yaw_rad.front() = ctx.yaw_rad;
   for (std::size_t i = 1; i + 1 < best.path.size(); ++i)
     result.yaw_rad[i] = computeViewGain(map, best.path[i], vg_waypoint).best_yaw_rad;
-  if (best.path.size() > 1) result.yaw_rad.back() = best.view.best_yaw_rad;
+  if (best.path.size() > 1) result.yaw_rad.back() = final_yaw;
   // 5. The trajectory (the shared path → trajectory step): yaw limited per segment, the
   // path's clearance kept, the rest of the turn to the chosen view flown on the spot.
-  PathTrajectory flight = pathToTrajectory(best.path, result.yaw_rad, best.view.best_yaw_rad, ctx, config_.trajectory);
+  PathTrajectory flight = pathToTrajectory(best.path, result.yaw_rad, final_yaw, ctx, config_.trajectory);
   result.yaw_rad = std::move(flight.yaw_rad);
   if (!flight.ok) {
     result.status = PlanResult::Status::kFailed;
