@@ -281,22 +281,21 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   // A global goal chosen again and again while none of its frontiers goes: they cannot be
   // seen from it.
   if (have_best && best.global) {
-    std::vector<std::size_t> mine;
+    std::vector<std::size_t> mine;  // its frontiers not yet set aside (those are already its)
     for (std::size_t f : reach_.reachableFrontiers())
       if (reach_.accessPose(f) == best.pose && !setAside(f)) mine.push_back(f);
     PoseVisits& pv = pose_visits_[best.pose];
     pv.visits = mine.size() < pv.frontiers ? 1 : pv.visits + 1;
     pv.frontiers = mine.size();
-  }
-  if (have_best && best.global && pose_visits_[best.pose].visits > config_.max_pose_visits) {
-    for (std::size_t f : reach_.reachableFrontiers())
-      if (reach_.accessPose(f) == best.pose) set_aside_[f] = best.pose;
-    pose_visits_.erase(best.pose);
-    countFrontiers(&result);
-    result.status = PlanResult::Status::kFailed;
-    result.reason = "the access pose of the remaining frontiers there was flown to " +
-                    std::to_string(config_.max_pose_visits) + " times without seeing them: set aside";
-    return result;
+    if (pv.visits > config_.max_pose_visits) {
+      for (std::size_t f : mine) set_aside_[f] = best.pose;
+      pose_visits_.erase(best.pose);
+      countFrontiers(&result);
+      result.status = PlanResult::Status::kFailed;
+      result.reason = "the access pose of the remaining frontiers there was flown to " +
+                      std::to_string(config_.max_pose_visits) + " times without seeing them: set aside";
+      return result;
+    }
   }
 
   if (!have_best) {
