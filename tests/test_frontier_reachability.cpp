@@ -4,7 +4,10 @@
 // sampled every 1 cm on the distance field.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <deque>
+#include <random>
 #include <vector>
 
 #include "voxplore/core/distance_field.hpp"
@@ -213,6 +216,119 @@ TEST(FrontierReachability, StartNextToUnknownIsRecoveredToTheNearestPoses) {
   EXPECT_FALSE(reach.update(map, edf, start).start_found);
   EXPECT_EQ(reach.stats().poses, 0u);
   EXPECT_TRUE(reach.pathTo(goal, [](const Vec3&, const Vec3&) { return true; }).empty());
+}
+
+/// Reference: both waves over the whole grid (no restriction to the space near frontiers),
+/// the start voxel a pose. Returns per frontier voxel the fewest access steps of its face
+/// neighbours (-1: not reachable).
+std::vector<int> referenceAccessSteps(const OccupancyMap& map, const DistanceField& edf, const Vec3& start_W,
+                                      double radius_m, double access_m, const std::vector<std::size_t>& frontiers) {
+  const Index3 d = map.dims();
+  const std::size_t n = map.numVoxels();
+  auto isPose = [&](const Index3& c) {
+    const Vec3 p = map.voxelCenter_W(c);
+    const double box = std::min((p - map.config().box_min_W).minCoeff(), (map.config().box_max_W - p).minCoeff());
+    return edf.distance(c) >= radius_m && box >= radius_m;
+  };
+  std::vector<char> pose(n, 0);
+  std::deque<Index3> q{map.voxelAt(start_W)};
+  pose[map.linearIndex(q.front())] = 1;
+  std::vector<int> steps(n, -1);
+  std::deque<Index3> wave;
+  while (!q.empty()) {
+    const Index3 c = q.front();
+    q.pop_front();
+    steps[map.linearIndex(c)] = 0;
+    wave.push_back(c);
+    for (int a = 0; a < 3; ++a)
+      for (int sgn = -1; sgn <= 1; sgn += 2) {
+        Index3 nb = c;
+        nb[a] += sgn;
+        if (!map.contains(nb) || pose[map.linearIndex(nb)] || !isPose(nb)) continue;
+        pose[map.linearIndex(nb)] = 1;
+        q.push_back(nb);
+      }
+  }
+  const int max_steps = static_cast<int>(std::floor(access_m / map.resolution() + 1e-9));
+  while (!wave.empty()) {
+    const Index3 c = wave.front();
+    wave.pop_front();
+    const int s = steps[map.linearIndex(c)] + 1;
+    if (s > max_steps) continue;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const Index3 nb = c + Index3(dx, dy, dz);
+          if (!map.contains(nb) || steps[map.linearIndex(nb)] >= 0 || map.state(nb) != VoxelState::kFree) continue;
+          steps[map.linearIndex(nb)] = s;
+          wave.push_back(nb);
+        }
+  }
+  std::vector<int> out;
+  for (std::size_t f : frontiers) {
+    int best = -1;
+    const Index3 c = map.indexOf(f);
+    for (int a = 0; a < 3; ++a)
+      for (int sgn = -1; sgn <= 1; sgn += 2) {
+        Index3 nb = c;
+        nb[a] += sgn;
+        if (!map.contains(nb)) continue;
+        const int s = steps[map.linearIndex(nb)];
+        if (s >= 0 && (best < 0 || s < best)) best = s;
+      }
+    out.push_back(best);
+  }
+  (void)d;
+  return out;
+}
+
+TEST(FrontierReachability, AgreesWithTheWholeGridSearchOnRandomMaps) {
+  // Rooms of random free, occupied and unknown boxes; small access radii put many frontiers
+  // right at the limit. Every frontier's flag must match the unrestricted search, and its
+  // access pose must be a reached pose within the reference's steps (Chebyshev) of it.
+  std::mt19937 rng(20261216);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::size_t reachable_seen = 0, unreachable_seen = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    OccupancyMap map(boxConfig(Vec3::Zero(), Vec3(4.0, 3.0, 2.0)));
+    fillBox(map, Vec3(0.3, 0.3, 0.3), Vec3(3.7, 2.7, 1.7), VoxelState::kFree);
+    for (int b = 0; b < 14; ++b) {
+      const Vec3 lo(4.0 * u(rng), 3.0 * u(rng), 2.0 * u(rng));
+      const Vec3 hi = lo + Vec3(0.2 + 1.2 * u(rng), 0.2 + 1.2 * u(rng), 0.2 + 1.0 * u(rng));
+      fillBox(map, lo, hi, b % 2 == 0 ? VoxelState::kUnknown : VoxelState::kOccupied);
+    }
+    const Vec3 start_W(0.85, 0.85, 0.85);
+    fillBox(map, Vec3(0.5, 0.5, 0.5), Vec3(1.2, 1.2, 1.2), VoxelState::kFree);
+    map.commitUpdate();
+    const DistanceField edf = fieldOf(map);
+    const double access_m = 0.2 + 0.1 * (trial % 6);
+    FrontierReachabilityConfig cfg = radius(0.25);
+    cfg.access_radius_m = access_m;
+    cfg.start_recovery_radius_m = 0.0;
+    FrontierReachability reach(cfg);
+    ASSERT_TRUE(reach.update(map, edf, start_W).start_found);
+    const std::vector<std::size_t> frontiers = map.frontierIndices();
+    const std::vector<int> ref = referenceAccessSteps(map, edf, start_W, 0.25, access_m, frontiers);
+    std::size_t reachable = 0;
+    for (std::size_t k = 0; k < frontiers.size(); ++k) {
+      const std::size_t f = frontiers[k];
+      ASSERT_EQ(reach.frontierReachable(f), ref[k] >= 0) << "trial " << trial << " frontier " << map.indexOf(f).transpose();
+      if (ref[k] < 0) {
+        ++unreachable_seen;
+        continue;
+      }
+      ++reachable;
+      const std::uint32_t pose = reach.accessPose(f);
+      ASSERT_TRUE(reach.poseReached(pose));
+      const Index3 dp = (map.indexOf(pose) - map.indexOf(f)).cwiseAbs();
+      EXPECT_LE(dp.maxCoeff(), ref[k] + 1) << "trial " << trial;
+    }
+    EXPECT_EQ(reach.stats().reachable_frontiers, reachable);
+    reachable_seen += reachable;
+  }
+  // The maps exercise both outcomes.
+  EXPECT_GT(reachable_seen, 1000u);
+  EXPECT_GT(unreachable_seen, 1000u);
 }
 
 TEST(FrontierReachability, ResultIsCachedUntilTheMapOrTheVehicleVoxelChanges) {

@@ -111,6 +111,30 @@ TEST(SplatPlanner, DeterministicForASeed) {
   EXPECT_EQ(ra.predicted_gain_m3, rb.predicted_gain_m3);
 }
 
+TEST(SplatPlanner, TheThreadCountDoesNotChangeThePlan) {
+  const Snapshot s = mazeSnapshot();
+  SplatPlannerConfig one = deterministicConfig(), three = deterministicConfig();
+  one.threads = 1;
+  three.threads = 3;
+  for (std::uint64_t seed : {3u, 11u, 29u}) {
+    const PlanResult ra = SplatPlanner(one).plan(contextFor(s, seed)), rb = SplatPlanner(three).plan(contextFor(s, seed));
+    ASSERT_EQ(ra.status, rb.status);
+    EXPECT_EQ(ra.reason, rb.reason);
+    EXPECT_EQ(ra.chosen, rb.chosen);
+    ASSERT_EQ(ra.evaluations.size(), rb.evaluations.size());
+    for (std::size_t g = 0; g < ra.evaluations.size(); ++g) {
+      EXPECT_EQ(ra.evaluations[g].path_found, rb.evaluations[g].path_found);
+      EXPECT_EQ(ra.evaluations[g].view_W, rb.evaluations[g].view_W);
+      EXPECT_EQ(ra.evaluations[g].gain_per_s, rb.evaluations[g].gain_per_s);
+    }
+    ASSERT_EQ(ra.path_W.size(), rb.path_W.size());
+    for (std::size_t i = 0; i < ra.path_W.size(); ++i) EXPECT_EQ(ra.path_W[i], rb.path_W[i]);
+  }
+  SplatPlannerConfig bad = deterministicConfig();
+  bad.threads = 0;
+  EXPECT_THROW(SplatPlanner{bad}, InvalidArgument);
+}
+
 TEST(SplatPlanner, ReportsCompletionOnAFullyKnownMap) {
   MapConfig cfg;
   cfg.box_min_W = Vec3(-3, -3, 0);

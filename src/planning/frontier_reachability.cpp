@@ -105,6 +105,21 @@ void FrontierReachability::search() {
   }
   stats_.start_found = !seeds_.empty();
   if (seeds_.empty()) return;
+  // Per axis, the voxel coordinates whose centres keep the radius from both box faces (the
+  // same arithmetic as isPose()).
+  const DistanceField& field = *field_;
+  const double R = config_.collision_radius_m;
+  std::vector<std::uint8_t> in_box[3];
+  for (int a = 0; a < 3; ++a) {
+    in_box[a].assign(static_cast<std::size_t>(dims[a]), 1);
+    if (!config_.box_faces_are_obstacles) continue;
+    for (int i = 0; i < dims[a]; ++i) {
+      Index3 v = Index3::Zero();
+      v[a] = i;
+      const double c = map.voxelCenter_W(v)[a];
+      in_box[a][static_cast<std::size_t>(i)] = std::min(c - map.config().box_min_W[a], map.config().box_max_W[a] - c) >= R;
+    }
+  }
 
   // Wave 1: breadth first over poses, face neighbours. A seed enters the wave at the step of
   // its recovery distance (ceil(d / r)), so steps stay an upper bound of the path length in
@@ -140,7 +155,8 @@ void FrontierReachability::search() {
         const int nc = c[a] + sgn;
         if (nc < 0 || nc >= dims[a]) continue;
         const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(cur) + sgn * s);
-        if (pose_steps_[j] != kUnreached || !isPose(j)) continue;
+        // isPose(j), with the box test on the one coordinate that differs from `cur`'s.
+        if (pose_steps_[j] != kUnreached || !(field.distance(j) >= R) || !in_box[a][static_cast<std::size_t>(nc)]) continue;
         pose_steps_[j] = step;
         queue.push_back(static_cast<std::uint32_t>(j));
       }
@@ -157,6 +173,11 @@ void FrontierReachability::search() {
     access_pose_[p] = p;
     access_steps_[p] = 0;
   }
+  // A voxel reached at step s <= max_steps on the way to a frontier's neighbour lies within
+  // Chebyshev distance max_steps + 1 of the frontier, and so does every voxel before it on
+  // its way from the pose: the wave runs only there (the result is the same, the work is
+  // proportional to the space near frontiers, not to all the free space).
+  markNearFrontiers(static_cast<int>(std::min<std::uint32_t>(max_steps, 1u << 20)) + 1);
   // Only poses with a non-pose neighbour can spread: start from those (same result, less work).
   for (std::uint32_t p : queue) {
     const Index3 c = map.indexOf(p);
@@ -182,7 +203,8 @@ void FrontierReachability::search() {
         for (int dx = -1; dx <= 1; ++dx) {
           if (c.x() + dx < 0 || c.x() + dx >= dims.x()) continue;
           const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(cur) + dx * sx + dy * sy + dz * sz);
-          if (access_pose_[j] != kUnreached || map.voxel(j).state != VoxelState::kFree) continue;
+          if (!open_[j]) continue;
+          open_[j] = 0;
           access_pose_[j] = access_pose_[cur];
           access_steps_[j] = step;
           wave.push_back(static_cast<std::uint32_t>(j));
@@ -192,6 +214,48 @@ void FrontierReachability::search() {
   }
   for (std::size_t f : map.frontierIndices())
     if (frontierReachable(f)) ++stats_.reachable_frontiers;
+}
+
+void FrontierReachability::markNearFrontiers(int radius) {
+  const OccupancyMap& map = *map_;
+  const std::size_t n = map.numVoxels();
+  const Index3 d = map.dims();
+  const std::size_t dx = static_cast<std::size_t>(d.x()), dy = static_cast<std::size_t>(d.y()),
+                    dz = static_cast<std::size_t>(d.z());
+  open_.assign(n, 0);
+  scratch_.assign(n, 0);
+  for (std::size_t f : map.frontierIndices()) open_[f] = 1;
+  // The Chebyshev ball is a cube: dilate along x, then y, then z. A pass sweeps its lines
+  // forwards and backwards, keeping per line the last marked position; lines are processed
+  // a block of `inner` contiguous voxels at a time, so every sweep streams through memory.
+  auto pass = [&](const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst, std::size_t stride,
+                  std::size_t length, std::size_t inner, std::size_t outer, std::size_t outer_stride) {
+    last_.resize(inner);
+    for (std::size_t o = 0; o < outer; ++o) {
+      const std::size_t base = o * outer_stride;
+      std::fill(last_.begin(), last_.end(), -radius - 1);
+      for (std::size_t k = 0; k < length; ++k) {
+        const std::size_t row = base + k * stride;
+        for (std::size_t i = 0; i < inner; ++i) {
+          if (src[row + i]) last_[i] = static_cast<std::int32_t>(k);
+          dst[row + i] = static_cast<std::int32_t>(k) - last_[i] <= radius;
+        }
+      }
+      std::fill(last_.begin(), last_.end(), static_cast<std::int32_t>(length) + radius + 1);
+      for (std::size_t k = length; k-- > 0;) {
+        const std::size_t row = base + k * stride;
+        for (std::size_t i = 0; i < inner; ++i) {
+          if (src[row + i]) last_[i] = static_cast<std::int32_t>(k);
+          dst[row + i] |= last_[i] - static_cast<std::int32_t>(k) <= radius;
+        }
+      }
+    }
+  };
+  pass(open_, scratch_, 1, dx, 1, dy * dz, dx);
+  pass(scratch_, open_, dx, dy, dx, dz, dx * dy);
+  pass(open_, scratch_, dx * dy, dz, dx * dy, 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    open_[i] = scratch_[i] && access_pose_[i] == kUnreached && map.voxel(i).state == VoxelState::kFree;
 }
 
 std::uint32_t FrontierReachability::accessPose(std::size_t linear) const {

@@ -99,6 +99,8 @@ class FrontierReachability {
  private:
   bool isPose(std::size_t linear) const;
   void search();
+  /// open_ = voxels within Chebyshev distance `radius` of a frontier voxel, known free.
+  void markNearFrontiers(int radius);
 
   FrontierReachabilityConfig config_;
   const OccupancyMap* map_ = nullptr;
@@ -118,6 +120,10 @@ class FrontierReachability {
   // Wave 2: per voxel, the pose the access wave reached it from, and its Chebyshev steps.
   std::vector<std::uint32_t> access_pose_;
   std::vector<std::uint32_t> access_steps_;
+  // Wave 2's working set: 1 for a known-free voxel near a frontier the wave has not entered.
+  std::vector<std::uint8_t> open_;
+  std::vector<std::uint8_t> scratch_;  // dilation: the pass's output
+  std::vector<std::int32_t> last_;     // dilation: position of the last marked voxel per line
 };
 
 }  // namespace voxplore

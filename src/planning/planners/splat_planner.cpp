@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <sstream>
+#include <thread>
 
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/math.hpp"
@@ -37,6 +39,31 @@ bool parseSwitch(const std::string& key, const std::string& text) {
   throw InvalidArgument("splat planner: " + key + " = '" + text + "' must be true or false");
 }
 
+/// Runs fn(0 .. n-1) on `threads` threads (the calling one included), each index once; the
+/// first exception thrown is rethrown here once all have finished.
+template <typename Fn>
+void parallelFor(std::size_t n, int threads, const Fn& fn) {
+  const std::size_t t_n = std::min<std::size_t>(static_cast<std::size_t>(std::max(threads, 1)), n);
+  if (t_n <= 1) {
+    for (std::size_t i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  std::vector<std::exception_ptr> errors(t_n);
+  auto work = [&](std::size_t t) {
+    try {
+      for (std::size_t i = t; i < n; i += t_n) fn(i);
+    } catch (...) {
+      errors[t] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < t_n; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (std::thread& th : pool) th.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
 }  // namespace
 
 SplatPlannerConfig SplatPlannerConfig::fromParams(const PlannerParams& params) {
@@ -64,13 +91,14 @@ SplatPlannerConfig SplatPlannerConfig::fromParams(const PlannerParams& params) {
     else if (key == "global_views") c.global_views = parseCount(key, value);
     else if (key == "max_pose_visits") c.max_pose_visits = parseCount(key, value);
     else if (key == "max_global_waypoints") c.max_global_waypoints = parseCount(key, value);
+    else if (key == "threads") c.threads = static_cast<int>(std::min<std::size_t>(parseCount(key, value), 1000));
     else
       throw InvalidArgument("splat planner: unknown setting '" + key +
                             "'; known: lambda_m, reach_lambdas, sample_cell_m, r_thresh_m, max_candidates, n_scores, "
                             "n_uniform, rrt_budget_s, rrt_range_m, rrt_max_iterations, rrt_goal_elevation_max_rad, "
                             "panorama_step_deg, waypoint_panorama_step_deg, retry_budget_factor, rrt_start_recovery_m, "
                             "reachable_goals, global_paths, global_completion, access_radius_m, global_views, "
-                            "max_pose_visits, max_global_waypoints");
+                            "max_pose_visits, max_global_waypoints, threads");
   }
   c.validate();
   return c;
@@ -93,6 +121,7 @@ void SplatPlannerConfig::validate() const {
   requireInRange("splat planner", "global_views", static_cast<double>(global_views), 1.0, 1000.0, "");
   requireInRange("splat planner", "max_pose_visits", static_cast<double>(max_pose_visits), 1.0, 100.0, "");
   requireInRange("splat planner", "max_global_waypoints", static_cast<double>(max_global_waypoints), 2.0, 1000.0, "");
+  requireInRange("splat planner", "threads", static_cast<double>(threads), 1.0, 64.0, "");
 }
 
 SplatPlanner::SplatPlanner(const SplatPlannerConfig& config) : config_(config), scorer_(config.scorer) {
@@ -171,19 +200,23 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   };
   Candidate best;
   bool have_best = false;
-  // Gain per time of a path (eq. 2.3–2.6); fills the evaluation, keeps the best (ties keep
-  // the earlier: deterministic).
-  auto consider = [&](Candidate c, GoalEvaluation& ev) {
+  // Gain per time of a path (eq. 2.3–2.6): evaluate() needs only the map (goals in parallel),
+  // consider() fills the goal's evaluation and keeps the best (in goal order; ties keep the
+  // earlier: deterministic).
+  auto evaluate = [&](Candidate& c) {
     if ((c.path.front() - ctx.p_W).norm() > 1e-9) c.path.insert(c.path.begin(), ctx.p_W);
     c.view = computeViewGain(map, c.path.back(), vg);
+    if (c.view.gain_m3 <= 0.0) return;
+    c.time_s = std::max(pathFlightTime(c.path, ctx.yaw_rad, c.view.best_yaw_rad, ctx.limits), 1e-3);
+    c.gain_per_s = c.view.gain_m3 / c.time_s;  // thesis eq. 2.5
+  };
+  auto consider = [&](Candidate c, GoalEvaluation& ev) {
     ev.path_found = true;
     ev.exact = c.exact;
     ev.global = c.global;
     ev.view_W = c.path.back();
     ev.gain_m3 = c.view.gain_m3;
     if (c.view.gain_m3 <= 0.0) return false;
-    c.time_s = std::max(pathFlightTime(c.path, ctx.yaw_rad, c.view.best_yaw_rad, ctx.limits), 1e-3);
-    c.gain_per_s = c.view.gain_m3 / c.time_s;  // thesis eq. 2.5
     ev.time_s = c.time_s;
     ev.gain_per_s = c.gain_per_s;
     if (!have_best || c.gain_per_s > best.gain_per_s) {  // thesis eq. 2.6
@@ -216,11 +249,10 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
     }
     const RrtStarPaths round_paths(map, *ctx.distance_field, rpc);
     result.evaluations.assign(goals.goals.size(), GoalEvaluation{});
-    for (std::size_t g = 0; g < goals.goals.size(); ++g) {
-      GoalEvaluation& ev = result.evaluations[g];
-      ev.goal_W = goals.goals[g].p_W;
+    std::vector<Candidate> candidates(goals.goals.size());
+    parallelFor(goals.goals.size(), config_.threads, [&](std::size_t g) {
       const PathResult pr = round_paths.plan(ctx.p_W, goals.goals[g].p_W, subSeed(ctx.seed, 2 * g + static_cast<std::size_t>(round)));
-      Candidate c;
+      Candidate& c = candidates[g];
       c.goal = g;
       if (pr.found && !pr.waypoints_W.empty()) {
         c.path = pr.waypoints_W;
@@ -239,8 +271,12 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
           }
         }
       }
-      if (c.path.empty()) continue;
-      consider(std::move(c), ev);
+      if (!c.path.empty()) evaluate(c);
+    });
+    for (std::size_t g = 0; g < goals.goals.size(); ++g) {
+      GoalEvaluation& ev = result.evaluations[g];
+      ev.goal_W = goals.goals[g].p_W;
+      if (!candidates[g].path.empty()) consider(std::move(candidates[g]), ev);
     }
   }
 
@@ -260,21 +296,32 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
       if (list.empty()) poses.push_back(pose);
       list.push_back(f);
     }
-    for (std::size_t k = 0; k < poses.size() && views_checked < config_.global_views && !have_best; ++k) {
-      ++views_checked;
-      const std::uint32_t pose = poses[k];
-      Candidate c;
-      c.path = reach_.pathTo(pose, motionValid);
-      if (c.path.empty()) continue;
-      // A one-point path (the vehicle is at the pose) is a turn on the spot to the view.
-      c.exact = true;
-      c.global = true;
-      c.pose = pose;
-      c.goal = result.evaluations.size();
-      result.evaluations.emplace_back();
-      result.evaluations.back().goal_W = map.voxelCenter_W(map.indexOf(frontiers_of_pose[pose].front()));
-      if (!consider(std::move(c), result.evaluations.back()))
-        for (std::size_t f : frontiers_of_pose[pose]) set_aside_[f] = pose;
+    // A batch of poses (one per thread) at a time, judged in order: the first with gain wins,
+    // as if they were tried one by one.
+    const std::size_t batch = static_cast<std::size_t>(config_.threads);
+    for (std::size_t k0 = 0; k0 < poses.size() && views_checked < config_.global_views && !have_best; k0 += batch) {
+      const std::size_t k1 = std::min({poses.size(), k0 + batch, k0 + (config_.global_views - views_checked)});
+      std::vector<Candidate> batch_candidates(k1 - k0);
+      parallelFor(k1 - k0, config_.threads, [&](std::size_t b) {
+        Candidate& c = batch_candidates[b];
+        c.path = reach_.pathTo(poses[k0 + b], motionValid);
+        if (!c.path.empty()) evaluate(c);
+      });
+      for (std::size_t k = k0; k < k1 && !have_best; ++k) {
+        ++views_checked;
+        const std::uint32_t pose = poses[k];
+        Candidate c = std::move(batch_candidates[k - k0]);
+        if (c.path.empty()) continue;
+        // A one-point path (the vehicle is at the pose) is a turn on the spot to the view.
+        c.exact = true;
+        c.global = true;
+        c.pose = pose;
+        c.goal = result.evaluations.size();
+        result.evaluations.emplace_back();
+        result.evaluations.back().goal_W = map.voxelCenter_W(map.indexOf(frontiers_of_pose[pose].front()));
+        if (!consider(std::move(c), result.evaluations.back()))
+          for (std::size_t f : frontiers_of_pose[pose]) set_aside_[f] = pose;
+      }
     }
   }
   if (global) countFrontiers(&result);

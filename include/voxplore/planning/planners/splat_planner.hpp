@@ -51,13 +51,16 @@ struct SplatPlannerConfig {
   /// A global path is flown at most this many waypoints at a time (the vehicle's position
   /// first), then planned again, [2, 1000].
   std::size_t max_global_waypoints = 8;
+  /// Threads sharing the goals' paths and view gains, [1, 64]. The result does not depend on
+  /// it: every goal has its own seed and the best is chosen in goal order.
+  int threads = 2;
 
   /// Settings from key → value text: lambda_m, reach_lambdas, sample_cell_m, r_thresh_m,
   /// max_candidates, n_scores, n_uniform, rrt_budget_s, rrt_range_m, rrt_max_iterations,
   /// rrt_goal_elevation_max_rad, panorama_step_deg, waypoint_panorama_step_deg,
   /// retry_budget_factor, rrt_start_recovery_m, reachable_goals, global_paths,
   /// global_completion (true/false), access_radius_m, global_views, max_pose_visits,
-  /// max_global_waypoints. Throws InvalidArgument naming an unknown key
+  /// max_global_waypoints, threads. Throws InvalidArgument naming an unknown key
   /// or a bad value.
   static SplatPlannerConfig fromParams(const PlannerParams& params);
   void validate() const;
