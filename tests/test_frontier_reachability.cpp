@@ -189,6 +189,86 @@ TEST(FrontierReachability, RoomBehindADoorNarrowerThanTheVehicleIsSeenNotEntered
   EXPECT_EQ(reach.stats().reachable_frontiers, 0u);
 }
 
+TEST(FrontierReachability, ADoorTheVehicleFlewThroughStaysOpenThoughMappedNarrower) {
+  // Two rooms split by a wall at x = 5 with a 0.8 m door: poses need 0.45 m, the door gives
+  // 0.4. The vehicle is in the east room; the west room has an unknown end (x < 1).
+  OccupancyMap map(boxConfig(Vec3::Zero(), Vec3(10.0, 6.0, 2.5)));
+  fillBox(map, Vec3::Constant(-1), Vec3::Constant(11), VoxelState::kOccupied);
+  fillBox(map, Vec3(0.15, 0.15, 0.15), Vec3(4.9, 5.85, 2.35), VoxelState::kFree);
+  fillBox(map, Vec3(4.9, 2.6, 0.15), Vec3(5.1, 3.4, 2.0), VoxelState::kFree);  // door
+  fillBox(map, Vec3(5.15, 0.15, 0.15), Vec3(9.85, 5.85, 2.35), VoxelState::kFree);
+  fillBox(map, Vec3(0.15, 0.15, 0.15), Vec3(1.0, 5.85, 2.35), VoxelState::kUnknown);
+  map.commitUpdate();
+  const DistanceField edf = fieldOf(map);
+  const Vec3 here(7.0, 3.0, 1.2);
+  const std::size_t west = map.linearIndex(map.voxelAt(Vec3(0.95, 3.05, 1.25)));
+  ASSERT_TRUE(map.isFrontier(map.indexOf(west)));
+  FrontierReachabilityConfig cfg = radius(0.45);
+  cfg.traversed_clearance_m = 0.25;
+  FrontierReachability reach(cfg);
+  reach.update(map, edf, here);
+  EXPECT_FALSE(reach.frontierReachable(west));  // the door is shut to the poses
+  // The vehicle came from the west room through the door.
+  reach.addTraversed(map, {Vec3(2.0, 3.0, 1.2), Vec3(4.0, 3.0, 1.2), Vec3(6.0, 3.0, 1.2), here});
+  EXPECT_GE(reach.traversedVoxels(), 50u);
+  EXPECT_TRUE(reach.update(map, edf, here).recomputed);
+  ASSERT_TRUE(reach.frontierReachable(west));
+  const std::vector<Vec3> path = reach.pathTo(reach.accessPose(west), [&](const Vec3& a, const Vec3& b) {
+    for (int k = 0; k <= 100; ++k)
+      if (edf.distanceAt(map, a + (b - a) * (k / 100.0)) < 0.45) return false;
+    return true;
+  });
+  ASSERT_GE(path.size(), 2u);
+  EXPECT_EQ(path.front(), here);
+  EXPECT_LT(path.back().x(), 4.9);
+  expectClear(map, edf, path, 0.25, 0);  // through the door with the flown clearance at least
+  // Once the map shows the door closed, the flown voxels there are no way through.
+  OccupancyMap closed = map;
+  fillBox(closed, Vec3(4.9, 2.6, 0.15), Vec3(5.1, 3.4, 2.0), VoxelState::kOccupied);
+  closed.commitUpdate();
+  const DistanceField edf_closed = fieldOf(closed);
+  reach.update(closed, edf_closed, here);
+  EXPECT_FALSE(reach.frontierReachable(west));
+  // Bad points in a track are skipped.
+  reach.addTraversed(closed, {Vec3(NAN, 0.0, 0.0), Vec3(1e300, 0.0, 0.0)});
+}
+
+TEST(FrontierReachability, PassagesJoinRoomsButAreNoPlaceToLookFrom) {
+  // The same 0.8 m door, nothing flown: with a passage clearance of 0.35 m the first wave
+  // crosses the door (0.4 m there), the west frontiers become reachable, and every access
+  // pose keeps the full 0.45 m.
+  OccupancyMap map(boxConfig(Vec3::Zero(), Vec3(10.0, 6.0, 2.5)));
+  fillBox(map, Vec3::Constant(-1), Vec3::Constant(11), VoxelState::kOccupied);
+  fillBox(map, Vec3(0.15, 0.15, 0.15), Vec3(4.9, 5.85, 2.35), VoxelState::kFree);
+  fillBox(map, Vec3(4.9, 2.6, 0.15), Vec3(5.1, 3.4, 2.0), VoxelState::kFree);  // door
+  fillBox(map, Vec3(5.15, 0.15, 0.15), Vec3(9.85, 5.85, 2.35), VoxelState::kFree);
+  fillBox(map, Vec3(0.15, 0.15, 0.15), Vec3(1.0, 5.85, 2.35), VoxelState::kUnknown);
+  map.commitUpdate();
+  const DistanceField edf = fieldOf(map);
+  const Vec3 here(7.0, 3.0, 1.2);
+  FrontierReachabilityConfig cfg = radius(0.45);
+  cfg.passage_clearance_m = 0.35;
+  FrontierReachability reach(cfg);
+  const ReachabilityStats& s = reach.update(map, edf, here);
+  EXPECT_EQ(s.reachable_frontiers, s.frontiers);
+  ASSERT_GT(s.frontiers, 0u);
+  for (std::size_t f : map.frontierIndices()) {
+    const std::uint32_t pose = reach.accessPose(f);
+    ASSERT_NE(pose, FrontierReachability::kUnreached);
+    EXPECT_GE(edf.distance(pose), 0.45);
+    EXPECT_LT(map.voxelCenter_W(map.indexOf(pose)).x(), 4.9);  // west of the door
+  }
+  // The path crosses the door on reached voxels: at least the passage clearance throughout,
+  // the full clearance at its end.
+  const std::size_t west = map.linearIndex(map.voxelAt(Vec3(0.95, 3.05, 1.25)));
+  const std::vector<Vec3> path = reach.pathTo(reach.accessPose(west), [](const Vec3&, const Vec3&) { return false; });
+  ASSERT_GE(path.size(), 2u);
+  expectClear(map, edf, path, 0.35, 0);
+  EXPECT_GE(edf.distanceAt(map, path.back()), 0.45);
+  // The cost counts a passage voxel four times: more than the straight length.
+  EXPECT_GT(reach.poseCost_m(reach.accessPose(west)), (path.back() - here).norm() + 0.3);
+}
+
 TEST(FrontierReachability, StartNextToUnknownIsRecoveredToTheNearestPoses) {
   // Open box with an unknown column around the start (the unseen cone under a camera): the
   // start voxel is no pose; the search starts from the poses within 1 m.

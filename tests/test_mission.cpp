@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/random.hpp"
+#include "voxplore/core/mapper.hpp"
 #include "voxplore/mission/mission.hpp"
 
 using namespace voxplore;
@@ -125,6 +127,45 @@ TEST(Mission, FliesThePlanThenAsksAgain) {
   EXPECT_LT(secondsBetween(t_plan, t), duration + 2e-3);
   const MissionOutput hold = m.update(t, poseAt(goal));
   EXPECT_NEAR((hold.reference.p_W - goal).norm(), 0.0, 1e-9);
+}
+
+TEST(Mission, TheRequestCarriesTheTrackFlownSinceThePreviousOne) {
+  MissionConfig cfg;
+  Mission m(cfg);
+  const Vec3 start(0, 0, 1.2);
+  m.start(0, start, start, 0.0);
+  TimeNs t = 0;
+  PlanningRequest req;
+  ASSERT_GE(runUntilRequest(m, &t, &req), 0);
+  const Vec3 goal(2, 0, 1.2);
+  const PlanResult plan = planned(start, goal, cfg.limits);
+  ASSERT_TRUE(m.onPlan(plan, t));
+  // The estimate follows the reference: 2 m of track, a point per 5 cm of motion.
+  std::optional<PlanningRequest> next;
+  Vec3 p = start;
+  for (int i = 0; i < 60000 && !next; ++i) {
+    t += kMs;
+    const MissionOutput out = m.update(t, poseAt(p));
+    p = out.reference.p_W;
+    if (out.planning) next = out.planning;
+  }
+  ASSERT_TRUE(next.has_value());
+  const std::vector<Vec3>& track = next->flown_W;
+  ASSERT_GE(track.size(), 30u);
+  EXPECT_LE(track.size(), 43u);  // at most 2 m / 5 cm + the ends
+  // It starts where the previous request was made (runUntilRequest's estimate at z = 1).
+  EXPECT_EQ(track.front(), Vec3(0, 0, 1));
+  for (std::size_t i = 2; i < track.size(); ++i) {
+    EXPECT_GE((track[i] - track[i - 1]).norm(), cfg.track_spacing_m - 1e-12);
+    EXPECT_LE((track[i] - track[i - 1]).norm(), cfg.track_spacing_m + 0.01);  // ≤ 1.5 m/s × 1 ms beyond
+  }
+  EXPECT_LE((track.back() - goal).norm(), 0.06);
+  // The context hands it to the planner; the next track starts where this one ends.
+  MapperConfig mc;
+  mc.map.box_min_W = Vec3(-3, -3, 0);
+  mc.map.box_max_W = Vec3(3, 3, 2.5);
+  const Mapper mapper(mc, PinholeCamera(CameraConfig::flybo()));
+  EXPECT_EQ(m.planningContext(*next, mapper).flown_W, track);
 }
 
 TEST(Mission, TooManyFailuresInARowEndIt) {

@@ -26,6 +26,7 @@ void MissionConfig::validate() const {
   requireInRange("mission", "tracking_margin_m", tracking_margin_m, 0.0, 0.5, "m");
   requireInRange("mission", "max_failed_iterations", max_failed_iterations, 1, 1000, "");
   requireInRange("mission", "final_hover_s", final_hover_s, 0.0, 600.0, "s");
+  requireInRange("mission", "track_spacing_m", track_spacing_m, 0.01, 1.0, "m");
   requireInRange("mission", "planner_budget.time_s", planner_budget.time_s, 1e-3, 600.0, "s");
   requireInRange("mission", "planner_budget.max_iterations", static_cast<double>(planner_budget.max_iterations), 0.0, 1e8, "");
 }
@@ -75,6 +76,7 @@ void Mission::start(TimeNs t, const Vec3& spawn_W, const Vec3& start_W, double y
   queued_.clear();
   failures_ = 0;
   iterations_ = 0;
+  flown_W_.clear();
   end_reason_.clear();
   start_W_ = start_W;
   start_yaw_rad_ = yaw_rad;
@@ -122,6 +124,16 @@ MissionOutput Mission::update(TimeNs t, const Transform& T_WB_est) {
     out.done = phase_ == MissionPhase::kDone;
     return out;
   }
+  // The track since the last request: a point per track_spacing_m of motion. Bounded: a
+  // track that grows past 65536 points (hours without a plan) keeps every other one.
+  const Vec3 p_est_W = T_WB_est.translation();
+  if (p_est_W.allFinite() && (flown_W_.empty() || (p_est_W - flown_W_.back()).norm() >= config_.track_spacing_m)) {
+    if (flown_W_.size() >= (1u << 16)) {
+      for (std::size_t i = 0; 2 * i < flown_W_.size(); ++i) flown_W_[i] = flown_W_[2 * i];
+      flown_W_.resize((flown_W_.size() + 1) / 2);
+    }
+    flown_W_.push_back(p_est_W);
+  }
   if (trajectory_) {
     if (secondsBetween(trajectory_t0_, t) < trajectory_->duration()) {
       out.reference = reference(t);
@@ -163,6 +175,8 @@ MissionOutput Mission::update(TimeNs t, const Transform& T_WB_est) {
       req.p_W = p_W;
       req.yaw_rad = yaw;
       req.seed = subSeed(config_.seed, 1000 + iterations_);
+      req.flown_W = std::move(flown_W_);
+      flown_W_.assign(1, p_W);  // the next track starts where this one ends
       ++iterations_;
       phase_ = MissionPhase::kPlanning;
       out.planning = req;
@@ -213,6 +227,7 @@ PlanningContext Mission::planningContext(const PlanningRequest& request, const M
   ctx.camera = config_.camera;
   ctx.seed = request.seed;
   ctx.budget = config_.planner_budget;
+  ctx.flown_W = request.flown_W;
   return ctx;
 }
 

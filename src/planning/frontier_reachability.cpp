@@ -14,6 +14,8 @@ void FrontierReachabilityConfig::validate() const {
   requireInRangeOpenLow("frontier_reachability", "collision_radius_m", collision_radius_m, 0.0, 10.0, "m");
   requireInRangeOpenLow("frontier_reachability", "access_radius_m", access_radius_m, 0.0, 50.0, "m");
   requireInRange("frontier_reachability", "start_recovery_radius_m", start_recovery_radius_m, 0.0, 5.0, "m");
+  requireInRange("frontier_reachability", "traversed_clearance_m", traversed_clearance_m, 0.0, 10.0, "m");
+  requireInRange("frontier_reachability", "passage_clearance_m", passage_clearance_m, 0.0, 10.0, "m");
 }
 
 FrontierReachability::FrontierReachability(const FrontierReachabilityConfig& config) : config_(config) {
@@ -26,13 +28,29 @@ void FrontierReachability::setConfig(const FrontierReachabilityConfig& config) {
   valid_ = false;
 }
 
-bool FrontierReachability::isPose(std::size_t linear) const {
-  if (!(field_->distance(linear) >= config_.collision_radius_m)) return false;
+double FrontierReachability::passageRadius() const {
+  return config_.passage_clearance_m > 0.0 ? std::min(config_.passage_clearance_m, config_.collision_radius_m)
+                                           : config_.collision_radius_m;
+}
+
+bool FrontierReachability::clearOf(std::size_t linear, double radius) const {
+  if (!(field_->distance(linear) >= radius)) return false;
   if (!config_.box_faces_are_obstacles) return true;
   const Vec3 c = map_->voxelCenter_W(map_->indexOf(linear));
   const Vec3 lo = c - map_->config().box_min_W, hi = map_->config().box_max_W - c;
-  return std::min(lo.minCoeff(), hi.minCoeff()) >= config_.collision_radius_m;
+  return std::min(lo.minCoeff(), hi.minCoeff()) >= radius;
 }
+
+bool FrontierReachability::traversedPose(std::size_t linear) const {
+  return !traversed_.empty() && traversed_[linear] && map_->voxel(linear).state == VoxelState::kFree &&
+         field_->distance(linear) >= config_.traversed_clearance_m;
+}
+
+bool FrontierReachability::isPose(std::size_t linear) const {
+  return clearOf(linear, passageRadius()) || traversedPose(linear);
+}
+bool FrontierReachability::isAccessPose(std::size_t linear) const { return isClearPose(linear) || traversedPose(linear); }
+bool FrontierReachability::isClearPose(std::size_t linear) const { return clearOf(linear, config_.collision_radius_m); }
 
 const ReachabilityStats& FrontierReachability::update(const OccupancyMap& map, const DistanceField& field,
                                                       const Vec3& p_W) {
@@ -43,6 +61,11 @@ const ReachabilityStats& FrontierReachability::update(const OccupancyMap& map, c
        << field.dims().transpose() << " voxels) is not up to date with the map (version " << map.version() << ", "
        << map.dims().transpose() << " voxels)";
     throw InvalidArgument(os.str());
+  }
+  if (traversed_dims_ != map.dims()) {
+    traversed_.clear();
+    traversed_dims_ = map.dims();
+    traversed_count_ = 0;
   }
   const Index3 sv = map.voxelAt(p_W);
   const std::size_t start_voxel = map.contains(sv) ? map.linearIndex(sv) : std::numeric_limits<std::size_t>::max();
@@ -78,10 +101,12 @@ void FrontierReachability::search() {
   stats_.frontiers = map.numFrontiers();
 
   // Seeds: the vehicle's voxel, or the poses near it a straight line reaches (recovery).
+  // A start voxel that is a pose only because it was flown through may lead nowhere (its
+  // neighbours too close to unknown space): the recovery seeds join it.
   const Index3 sv = map.voxelAt(start_W_);
-  if (map.contains(sv) && isPose(map.linearIndex(sv))) {
-    seeds_.emplace_back(map.linearIndex(sv), 0.0);
-  } else if (config_.start_recovery_radius_m > 0.0) {
+  const bool start_pose = map.contains(sv) && isPose(map.linearIndex(sv));
+  if (start_pose) seeds_.emplace_back(map.linearIndex(sv), 0.0);
+  if (!(start_pose && isClearPose(map.linearIndex(sv))) && config_.start_recovery_radius_m > 0.0) {
     const double R = config_.start_recovery_radius_m;
     Index3 lo = map.voxelAt(start_W_ - Vec3::Constant(R)), hi = map.voxelAt(start_W_ + Vec3::Constant(R));
     for (int a = 0; a < 3; ++a) {
@@ -95,7 +120,7 @@ void FrontierReachability::search() {
           const Index3 c(x, y, z);
           const std::size_t i = map.linearIndex(c);
           const double d = (map.voxelCenter_W(c) - start_W_).norm();
-          if (!(d <= R) || !isPose(i)) continue;
+          if (!(d <= R) || !isPose(i) || (start_pose && c == sv)) continue;
           const Vec3 q1 = c.cast<double>() + Vec3::Constant(0.5);
           const bool clear = walkSegmentVoxels(q0, q1, SupercoverTies{1e-9}, [&](const Index3& v, double) {
             return v == sv || !(map.contains(v) && map.state(v) == VoxelState::kOccupied);
@@ -105,62 +130,80 @@ void FrontierReachability::search() {
   }
   stats_.start_found = !seeds_.empty();
   if (seeds_.empty()) return;
-  // Per axis, the voxel coordinates whose centres keep the radius from both box faces (the
-  // same arithmetic as isPose()).
+  // Per axis, the voxel coordinates whose centres keep the passage radius (in_box) and the
+  // full radius (in_box_full) from both box faces (the same arithmetic as clearOf()).
   const DistanceField& field = *field_;
-  const double R = config_.collision_radius_m;
-  std::vector<std::uint8_t> in_box[3];
+  const double R = passageRadius();
+  const double R_full = config_.collision_radius_m;
+  const double Rt = config_.traversed_clearance_m;
+  const bool passages = R < R_full;
+  const std::uint8_t* traversed = traversed_.empty() ? nullptr : traversed_.data();
+  std::vector<std::uint8_t> in_box[3], in_box_full[3];
   for (int a = 0; a < 3; ++a) {
     in_box[a].assign(static_cast<std::size_t>(dims[a]), 1);
+    in_box_full[a].assign(static_cast<std::size_t>(dims[a]), 1);
     if (!config_.box_faces_are_obstacles) continue;
     for (int i = 0; i < dims[a]; ++i) {
       Index3 v = Index3::Zero();
       v[a] = i;
       const double c = map.voxelCenter_W(v)[a];
-      in_box[a][static_cast<std::size_t>(i)] = std::min(c - map.config().box_min_W[a], map.config().box_max_W[a] - c) >= R;
+      const double to_box = std::min(c - map.config().box_min_W[a], map.config().box_max_W[a] - c);
+      in_box[a][static_cast<std::size_t>(i)] = to_box >= R;
+      in_box_full[a][static_cast<std::size_t>(i)] = to_box >= R_full;
     }
   }
 
-  // Wave 1: breadth first over poses, face neighbours. A seed enters the wave at the step of
-  // its recovery distance (ceil(d / r)), so steps stay an upper bound of the path length in
-  // voxels and the queue stays ordered by step.
+  // Wave 1: shortest paths over poses, face neighbours, by Dial's bucket queue. Entering a
+  // voxel with the full clearance (or flown through) costs one step, a passage voxel
+  // kPassageStepCost: a narrow way is taken only when the wide one is that much longer. A
+  // seed enters at the step of its recovery distance (ceil(d / r)), so costs stay an upper
+  // bound of the path length in voxels. Without passages this is a breadth-first wave.
   std::stable_sort(seeds_.begin(), seeds_.end(),
                    [](const auto& a, const auto& b) { return a.second < b.second; });
   auto seedStep = [r](double d) { return static_cast<std::uint32_t>(std::ceil(d / r - 1e-9)); };
-  std::vector<std::uint32_t> queue;
-  queue.reserve(1024);
-  std::size_t head = 0, next_seed = 0;
-  auto pushSeedsUpTo = [&](std::uint32_t step) {
-    while (next_seed < seeds_.size() && seedStep(seeds_[next_seed].second) <= step) {
-      const std::size_t i = seeds_[next_seed++].first;
-      if (pose_steps_[i] != kUnreached) continue;
-      pose_steps_[i] = seedStep(seeds_[next_seed - 1].second);
-      queue.push_back(static_cast<std::uint32_t>(i));
-    }
+  passage_step_cost_ = passages ? kPassageStepCost : 1;
+  const std::uint32_t K = passage_step_cost_;
+  std::vector<std::vector<std::uint32_t>> bucket(K + 1);
+  std::size_t pending = 0, next_seed = 0;
+  auto relax = [&](std::size_t j, std::uint32_t d) {
+    if (d >= pose_steps_[j]) return;
+    pose_steps_[j] = d;
+    bucket[d % (K + 1)].push_back(static_cast<std::uint32_t>(j));
+    ++pending;
   };
-  while (true) {
-    if (head == queue.size()) {
-      if (next_seed == seeds_.size()) break;
-      pushSeedsUpTo(seedStep(seeds_[next_seed].second));
-      continue;
+  std::vector<std::uint32_t> queue;  // reached poses, in the order they were settled
+  queue.reserve(1024);
+  for (std::uint32_t d = 0; pending > 0 || next_seed < seeds_.size(); ++d) {
+    if (pending == 0) d = std::max(d, seedStep(seeds_[next_seed].second));
+    while (next_seed < seeds_.size() && seedStep(seeds_[next_seed].second) <= d) {
+      relax(seeds_[next_seed].first, seedStep(seeds_[next_seed].second));
+      ++next_seed;
     }
-    const std::uint32_t cur = queue[head];
-    pushSeedsUpTo(pose_steps_[cur]);  // seeds of this step join before its neighbours are expanded
-    ++head;
-    const std::uint32_t step = pose_steps_[cur] + 1;
-    const Index3 c = map.indexOf(cur);
-    for (int a = 0; a < 3; ++a) {
-      const std::ptrdiff_t s = a == 0 ? sx : (a == 1 ? sy : sz);
-      for (int sgn = -1; sgn <= 1; sgn += 2) {
-        const int nc = c[a] + sgn;
-        if (nc < 0 || nc >= dims[a]) continue;
-        const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(cur) + sgn * s);
-        // isPose(j), with the box test on the one coordinate that differs from `cur`'s.
-        if (pose_steps_[j] != kUnreached || !(field.distance(j) >= R) || !in_box[a][static_cast<std::size_t>(nc)]) continue;
-        pose_steps_[j] = step;
-        queue.push_back(static_cast<std::uint32_t>(j));
+    // Entries pushed while this bucket is read cost d + 1 .. d + K: other buckets.
+    std::vector<std::uint32_t>& level = bucket[d % (K + 1)];
+    for (std::size_t h = 0; h < level.size(); ++h) {
+      const std::uint32_t cur = level[h];
+      --pending;
+      if (pose_steps_[cur] != d) continue;  // settled earlier at a lower cost
+      queue.push_back(cur);
+      const Index3 c = map.indexOf(cur);
+      for (int a = 0; a < 3; ++a) {
+        const std::ptrdiff_t s = a == 0 ? sx : (a == 1 ? sy : sz);
+        for (int sgn = -1; sgn <= 1; sgn += 2) {
+          const int nc = c[a] + sgn;
+          if (nc < 0 || nc >= dims[a]) continue;
+          const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(cur) + sgn * s);
+          if (pose_steps_[j] <= d + 1) continue;
+          // isPose(j), with the box test on the one coordinate that differs from `cur`'s.
+          const float dist = field.distance(j);
+          const bool flown = traversed && traversed[j] && map.voxel(j).state == VoxelState::kFree && dist >= Rt;
+          if (!flown && !(dist >= R && in_box[a][static_cast<std::size_t>(nc)])) continue;
+          const bool full = flown || (dist >= R_full && in_box_full[a][static_cast<std::size_t>(nc)]);
+          relax(j, d + (full ? 1 : K));
+        }
       }
     }
+    level.clear();
   }
   stats_.poses = queue.size();
 
@@ -169,17 +212,25 @@ void FrontierReachability::search() {
   const auto max_steps = static_cast<std::uint32_t>(std::floor(config_.access_radius_m / r + 1e-9));
   std::vector<std::uint32_t> wave;
   wave.reserve(queue.size());
+  // Its sources are the reached poses with the full clearance (or flown through): a voxel
+  // of a narrow passage is crossed on the way, never a place to stop and look from.
+  std::vector<std::uint32_t> sources;
+  if (passages) sources.reserve(queue.size());
   for (std::uint32_t p : queue) {
+    if (passages && !isAccessPose(p)) continue;
     access_pose_[p] = p;
     access_steps_[p] = 0;
+    if (passages) sources.push_back(p);
   }
+  const std::vector<std::uint32_t>& wave_sources = passages ? sources : queue;
   // A voxel reached at step s <= max_steps on the way to a frontier's neighbour lies within
   // Chebyshev distance max_steps + 1 of the frontier, and so does every voxel before it on
   // its way from the pose: the wave runs only there (the result is the same, the work is
   // proportional to the space near frontiers, not to all the free space).
   markNearFrontiers(static_cast<int>(std::min<std::uint32_t>(max_steps, 1u << 20)) + 1);
-  // Only poses with a non-pose neighbour can spread: start from those (same result, less work).
-  for (std::uint32_t p : queue) {
+  // Only sources with a non-source neighbour can spread: start from those (same result, less
+  // work).
+  for (std::uint32_t p : wave_sources) {
     const Index3 c = map.indexOf(p);
     bool border = false;
     for (int a = 0; a < 3 && !border; ++a)
@@ -187,7 +238,7 @@ void FrontierReachability::search() {
         const int nc = c[a] + sgn;
         if (nc < 0 || nc >= dims[a]) continue;
         const std::ptrdiff_t s = a == 0 ? sx : (a == 1 ? sy : sz);
-        border = pose_steps_[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(p) + sgn * s)] == kUnreached;
+        border = access_pose_[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(p) + sgn * s)] == kUnreached;
       }
     if (border) wave.push_back(p);
   }
@@ -214,6 +265,39 @@ void FrontierReachability::search() {
   }
   for (std::size_t f : map.frontierIndices())
     if (frontierReachable(f)) ++stats_.reachable_frontiers;
+}
+
+void FrontierReachability::addTraversed(const OccupancyMap& map, const std::vector<Vec3>& track_W) {
+  if (traversed_dims_ != map.dims()) {
+    traversed_.clear();
+    traversed_dims_ = map.dims();
+    traversed_count_ = 0;
+  }
+  if (traversed_.empty()) traversed_.assign(map.numVoxels(), 0);
+  const std::size_t before = traversed_count_;
+  auto mark = [&](const Index3& v) {
+    if (!map.contains(v)) return;
+    std::uint8_t& t = traversed_[map.linearIndex(v)];
+    if (!t) ++traversed_count_;
+    t = 1;
+  };
+  const Vec3* prev = nullptr;
+  const Vec3 grid_hi = map.dims().cast<double>() + Vec3::Ones();
+  for (const Vec3& p : track_W) {
+    const Vec3 q = (p - map.origin_W()) / map.resolution();
+    // Outside the grid (or not finite): not a flown voxel of this map.
+    if (!q.allFinite() || (q.array() < -1.0).any() || (q.array() > grid_hi.array()).any()) continue;
+    mark(map.voxelAt(p));
+    if (prev && (p - *prev).norm() <= 2.0) {
+      const Vec3 qa = (*prev - map.origin_W()) / map.resolution(), qb = (p - map.origin_W()) / map.resolution();
+      walkSegmentVoxels(qa, qb, SupercoverTies{1e-9}, [&](const Index3& v, double) {
+        mark(v);
+        return true;
+      });
+    }
+    prev = &p;
+  }
+  if (traversed_count_ != before) valid_ = false;
 }
 
 void FrontierReachability::markNearFrontiers(int radius) {
@@ -319,6 +403,7 @@ std::vector<Vec3> FrontierReachability::pathTo(std::size_t pose,
     const std::uint32_t s = pose_steps_[v];
     if (seedStepOf(v) == s) break;
     const Index3 c = map.indexOf(v);
+    const std::uint32_t enter = passage_step_cost_ > 1 && !isAccessPose(v) ? passage_step_cost_ : 1;  // cost of entering v
     std::size_t down = v;
     for (int a = 0; a < 3 && down == v; ++a)
       for (int sgn = -1; sgn <= 1 && down == v; sgn += 2) {
@@ -326,9 +411,9 @@ std::vector<Vec3> FrontierReachability::pathTo(std::size_t pose,
         nb[a] += sgn;
         if (!map.contains(nb)) continue;
         const std::size_t j = map.linearIndex(nb);
-        if (pose_steps_[j] != kUnreached && pose_steps_[j] + 1 == s) down = j;
+        if (pose_steps_[j] != kUnreached && pose_steps_[j] + enter == s) down = j;
       }
-    if (down == v) break;  // cannot happen in a breadth-first wave; stop rather than loop
+    if (down == v) break;  // cannot happen on settled costs; stop rather than loop
     voxels.push_back(down);
   }
   std::reverse(voxels.begin(), voxels.end());
@@ -353,13 +438,23 @@ std::vector<Vec3> FrontierReachability::pathTo(std::size_t pose,
       return map.contains(c) && field_->distance(map.linearIndex(c)) >= wide;
     });
   };
+  // Where neither holds (a flown passage narrower than the clearance), the segment stays on
+  // reached poses.
+  auto graphValid = [&](const Vec3& a, const Vec3& b) {
+    const Vec3 qa = (a - map.origin_W()) / map.resolution(), qb = (b - map.origin_W()) / map.resolution();
+    return walkSegmentVoxels(qa, qb, SupercoverTies{1e-9}, [&](const Index3& c, double) {
+      return map.contains(c) && poseReached(map.linearIndex(c));
+    });
+  };
   std::size_t i = anchor;
   while (i + 1 < raw.size()) {
     std::size_t j = i + 1;
     if (wideValid(raw[i], raw[j])) {
       while (j + 1 < raw.size() && wideValid(raw[i], raw[j + 1])) ++j;
-    } else {
+    } else if (motion_valid(raw[i], raw[j])) {
       while (j + 1 < raw.size() && motion_valid(raw[i], raw[j + 1])) ++j;
+    } else {
+      while (j + 1 < raw.size() && graphValid(raw[i], raw[j + 1])) ++j;
     }
     out.push_back(raw[j]);
     i = j;

@@ -45,6 +45,8 @@ struct MissionConfig {
   PlanningBudget planner_budget;      ///< compute budget handed to the planner per iteration
   CameraConfig camera = CameraConfig::flybo();  ///< what the planner's view gain assumes
   std::uint64_t seed = 1;             ///< iteration i plans with subSeed(seed, 1000 + i)
+  /// The flown track handed to the planner keeps a point every this much motion, [0.01, 1] m.
+  double track_spacing_m = 0.05;
 
   double planningMargin(double resolution_m) const { return planning_margin_voxels * resolution_m + tracking_margin_m; }
   /// Throws InvalidArgument naming the field, its value and the allowed range.
@@ -72,6 +74,9 @@ struct PlanningRequest {
   Vec3 p_W = Vec3::Zero();    ///< estimated position then
   double yaw_rad = 0.0;       ///< estimated heading then
   std::uint64_t seed = 0;     ///< seed of the iteration
+  /// Estimated positions since the previous request, oldest first, one every
+  /// MissionConfig::track_spacing_m of motion (PlanningContext::flown_W).
+  std::vector<Vec3> flown_W;
 };
 
 /// One control tick's answer.
@@ -134,6 +139,7 @@ class Mission {
   TimeNs final_hover_end_ = 0;
   int failures_ = 0;
   std::size_t iterations_ = 0;
+  std::vector<Vec3> flown_W_;  ///< track since the last planning request
   std::string end_reason_;
 };
 

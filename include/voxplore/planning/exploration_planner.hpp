@@ -42,6 +42,9 @@ struct PlanningContext {
   CameraConfig camera = CameraConfig::flybo();
   std::uint64_t seed = 0;          ///< every random choice of the iteration derives from it
   PlanningBudget budget;           ///< what the iteration may spend
+  /// Estimated positions of the vehicle since the previous iteration, oldest first (a point
+  /// every few centimetres of motion): where it has flown, so it can fly there again.
+  std::vector<Vec3> flown_W;
   /// Throws InvalidArgument naming what is missing or out of range.
   void validate() const;
 };

@@ -8,15 +8,26 @@
 //  1. Poses: voxels whose distance-field value and distance to the map box faces are at least
 //     the collision radius (the states RRT* accepts), 6-connected to the vehicle. The cost of
 //     a pose is its number of steps from the vehicle (× resolution: an upper bound on the
-//     path length, which the shortened path then improves).
+//     path length, which the shortened path then improves). Optionally the wave also crosses
+//     passage voxels, whose clearance is only passage_clearance_m, at kPassageStepCost steps
+//     each (a door mapped a voxel narrower than it is still joins two rooms; a wide way is
+//     preferred), but they are never access poses.
 //  2. Access: from every reached pose at once, through known-free voxels of any clearance,
 //     26-connected, up to the access radius (Chebyshev steps × resolution, so every voxel
 //     reached lies within √3 · access radius of its pose). A frontier — an unknown voxel with
 //     a free face neighbour (OccupancyMap) — is reachable when one of its face neighbours is
 //     a pose or was reached by this wave; its access pose is the pose that wave started from.
+//     The wave runs only within Chebyshev distance access radius + 1 voxel of a frontier,
+//     where every such path lies (the same result for work near frontiers only).
 //
-// Both waves cost O(voxels) and a few milliseconds on the FLYBO maps; the result is cached
-// and recomputed only when the map, the field, the vehicle's voxel or the settings change.
+// Voxels the vehicle has flown through (addTraversed) are poses too while they stay known
+// free with at least traversed_clearance_m: a door the map shows a little narrower than the
+// clearance after the vehicle passed it (its jambs seen closer, a noisy surface voxel) does
+// not shut the vehicle in the room it entered.
+//
+// Wave 1 costs O(poses), wave 2 O(free voxels near frontiers); the result is cached and
+// recomputed only when the map, the field, the vehicle's voxel, the flown voxels or the
+// settings change.
 #pragma once
 
 #include <cstddef>
@@ -42,6 +53,13 @@ struct FrontierReachabilityConfig {
   double start_recovery_radius_m = 1.0;
   /// The map box faces are obstacles (as for RRT*).
   bool box_faces_are_obstacles = true;
+  /// A voxel the vehicle has flown through is a pose while it is known free and keeps this
+  /// clearance (less would contradict the flight itself), [0, 10] m.
+  double traversed_clearance_m = 0.15;
+  /// The first wave also crosses voxels with at least this clearance (narrow passages: doors
+  /// the map shows a voxel narrower than they are), though they are never access poses; 0 or
+  /// more than the collision radius: no such voxels. [0, 10] m.
+  double passage_clearance_m = 0.0;
   /// Throws InvalidArgument naming the field, its value and the allowed range.
   void validate() const;
 };
@@ -58,6 +76,9 @@ struct ReachabilityStats {
 class FrontierReachability {
  public:
   static constexpr std::uint32_t kUnreached = std::numeric_limits<std::uint32_t>::max();
+  /// Cost of entering a passage voxel (clearance below the collision radius) in wave 1; a
+  /// voxel with the full clearance costs 1.
+  static constexpr std::uint32_t kPassageStepCost = 4;
 
   explicit FrontierReachability(const FrontierReachabilityConfig& config = {});
   const FrontierReachabilityConfig& config() const { return config_; }
@@ -69,6 +90,12 @@ class FrontierReachability {
   /// version, the field's map version, the vehicle's voxel and the settings are those of the
   /// previous call. Both objects must outlive the queries that follow.
   const ReachabilityStats& update(const OccupancyMap& map, const DistanceField& field, const Vec3& p_W);
+  /// Adds the voxels of the polyline track_W (consecutive points joined; jumps over 2 m are
+  /// not joined) to the flown voxels of `map`'s grid; a grid of another size starts afresh.
+  /// Non-finite points are skipped. New voxels make the next update() search again.
+  void addTraversed(const OccupancyMap& map, const std::vector<Vec3>& track_W);
+  /// Number of flown voxels recorded.
+  std::size_t traversedVoxels() const { return traversed_count_; }
   const ReachabilityStats& stats() const { return stats_; }
 
   /// Where the search started (the vehicle's position).
@@ -97,7 +124,12 @@ class FrontierReachability {
                            const std::function<bool(const Vec3&, const Vec3&)>& motion_valid) const;
 
  private:
-  bool isPose(std::size_t linear) const;
+  bool clearOf(std::size_t linear, double radius) const;  ///< field and box faces >= radius
+  bool traversedPose(std::size_t linear) const;  ///< flown through, free, traversed clearance
+  bool isPose(std::size_t linear) const;         ///< crossed by wave 1: passage clearance or flown
+  bool isAccessPose(std::size_t linear) const;   ///< a source of wave 2: collision radius or flown
+  bool isClearPose(std::size_t linear) const;    ///< keeps the collision radius from all obstacles
+  double passageRadius() const;
   void search();
   /// open_ = voxels within Chebyshev distance `radius` of a frontier voxel, known free.
   void markNearFrontiers(int radius);
@@ -116,6 +148,7 @@ class FrontierReachability {
   // Wave 1: steps from the start per voxel (kUnreached: not a reached pose); the recovery
   // distance of each seed, per seed voxel.
   std::vector<std::uint32_t> pose_steps_;
+  std::uint32_t passage_step_cost_ = 1;  // of the last search (1: no passage voxels)
   std::vector<std::pair<std::size_t, double>> seeds_;
   // Wave 2: per voxel, the pose the access wave reached it from, and its Chebyshev steps.
   std::vector<std::uint32_t> access_pose_;
@@ -124,6 +157,10 @@ class FrontierReachability {
   std::vector<std::uint8_t> open_;
   std::vector<std::uint8_t> scratch_;  // dilation: the pass's output
   std::vector<std::int32_t> last_;     // dilation: position of the last marked voxel per line
+  // Flown voxels (1 per voxel of the grid of traversed_dims_), and how many.
+  std::vector<std::uint8_t> traversed_;
+  Index3 traversed_dims_ = Index3::Zero();
+  std::size_t traversed_count_ = 0;
 };
 
 }  // namespace voxplore

@@ -91,6 +91,8 @@ SplatPlannerConfig SplatPlannerConfig::fromParams(const PlannerParams& params) {
     else if (key == "global_views") c.global_views = parseCount(key, value);
     else if (key == "max_pose_visits") c.max_pose_visits = parseCount(key, value);
     else if (key == "max_global_waypoints") c.max_global_waypoints = parseCount(key, value);
+    else if (key == "passage_clearance_m") c.passage_clearance_m = parseNumber(key, value);
+    else if (key == "traversed_clearance_m") c.traversed_clearance_m = parseNumber(key, value);
     else if (key == "threads") c.threads = static_cast<int>(std::min<std::size_t>(parseCount(key, value), 1000));
     else
       throw InvalidArgument("splat planner: unknown setting '" + key +
@@ -98,7 +100,7 @@ SplatPlannerConfig SplatPlannerConfig::fromParams(const PlannerParams& params) {
                             "n_uniform, rrt_budget_s, rrt_range_m, rrt_max_iterations, rrt_goal_elevation_max_rad, "
                             "panorama_step_deg, waypoint_panorama_step_deg, retry_budget_factor, rrt_start_recovery_m, "
                             "reachable_goals, global_paths, global_completion, access_radius_m, global_views, "
-                            "max_pose_visits, max_global_waypoints, threads");
+                            "max_pose_visits, max_global_waypoints, threads, traversed_clearance_m, passage_clearance_m");
   }
   c.validate();
   return c;
@@ -121,6 +123,9 @@ void SplatPlannerConfig::validate() const {
   requireInRange("splat planner", "global_views", static_cast<double>(global_views), 1.0, 1000.0, "");
   requireInRange("splat planner", "max_pose_visits", static_cast<double>(max_pose_visits), 1.0, 100.0, "");
   requireInRange("splat planner", "max_global_waypoints", static_cast<double>(max_global_waypoints), 2.0, 1000.0, "");
+  requireInRange("splat planner", "traversed_clearance_m", traversed_clearance_m, 0.0, 10.0, "m (0 = the passage clearance)");
+  requireInRange("splat planner", "passage_clearance_m", passage_clearance_m, 0.0, 10.0,
+                 "m (0 = the collision radius less one voxel)");
   requireInRange("splat planner", "threads", static_cast<double>(threads), 1.0, 64.0, "");
 }
 
@@ -145,14 +150,22 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   if (global) {
     FrontierReachabilityConfig rc;
     rc.collision_radius_m = ctx.collision_radius_m;
+    rc.passage_clearance_m = config_.passage_clearance_m > 0.0
+                                 ? config_.passage_clearance_m
+                                 : std::max(ctx.collision_radius_m - map.resolution(), 0.5 * ctx.collision_radius_m);
     rc.access_radius_m = config_.access_radius_m > 0.0 ? config_.access_radius_m : 0.5 * ctx.camera.d_max_m;
     rc.start_recovery_radius_m = config_.paths.start_recovery_radius_m;
     rc.box_faces_are_obstacles = config_.paths.box_faces_are_obstacles;
+    rc.traversed_clearance_m = config_.traversed_clearance_m > 0.0 ? config_.traversed_clearance_m : rc.passage_clearance_m;
     const FrontierReachabilityConfig& old = reach_.config();
     if (old.collision_radius_m != rc.collision_radius_m || old.access_radius_m != rc.access_radius_m ||
         old.start_recovery_radius_m != rc.start_recovery_radius_m ||
-        old.box_faces_are_obstacles != rc.box_faces_are_obstacles)
+        old.box_faces_are_obstacles != rc.box_faces_are_obstacles ||
+        old.traversed_clearance_m != rc.traversed_clearance_m || old.passage_clearance_m != rc.passage_clearance_m)
       reach_.setConfig(rc);
+    // Where the vehicle has flown, it can fly again (a door mapped narrower after it passed).
+    reach_.addTraversed(map, ctx.flown_W);
+    reach_.addTraversed(map, {ctx.p_W});
     reach_.update(map, *ctx.distance_field, ctx.p_W);
     // Set-aside frontiers lapse when they are frontiers no more or are reached another way.
     for (auto it = set_aside_.begin(); it != set_aside_.end();) {

@@ -54,13 +54,22 @@ struct SplatPlannerConfig {
   /// Threads sharing the goals' paths and view gains, [1, 64]. The result does not depend on
   /// it: every goal has its own seed and the best is chosen in goal order.
   int threads = 2;
+  /// Voxels the vehicle flew through stay poses of the global search while they keep this
+  /// clearance (FrontierReachabilityConfig::traversed_clearance_m); 0: the passage clearance
+  /// below. [0, 10] m.
+  double traversed_clearance_m = 0.0;
+  /// Clearance of the global search's poses; 0: the collision radius less one map voxel (the
+  /// part of the planning margin that covers a surface lying up to a voxel nearer than the
+  /// field says: a 1 m door mapped with 8 free voxels then still joins the rooms, while the
+  /// paths keep the full clearance wherever there is room). [0, 10] m.
+  double passage_clearance_m = 0.0;
 
   /// Settings from key → value text: lambda_m, reach_lambdas, sample_cell_m, r_thresh_m,
   /// max_candidates, n_scores, n_uniform, rrt_budget_s, rrt_range_m, rrt_max_iterations,
   /// rrt_goal_elevation_max_rad, panorama_step_deg, waypoint_panorama_step_deg,
   /// retry_budget_factor, rrt_start_recovery_m, reachable_goals, global_paths,
   /// global_completion (true/false), access_radius_m, global_views, max_pose_visits,
-  /// max_global_waypoints, threads. Throws InvalidArgument naming an unknown key
+  /// max_global_waypoints, threads, traversed_clearance_m, passage_clearance_m. Throws InvalidArgument naming an unknown key
   /// or a bad value.
   static SplatPlannerConfig fromParams(const PlannerParams& params);
   void validate() const;
