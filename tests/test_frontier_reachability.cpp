@@ -269,6 +269,38 @@ TEST(FrontierReachability, PassagesJoinRoomsButAreNoPlaceToLookFrom) {
   EXPECT_GT(reach.poseCost_m(reach.accessPose(west)), (path.back() - here).norm() + 0.3);
 }
 
+TEST(FrontierReachability, PathsToEveryPoseStayOnReachedVoxelsNearTheBoxFaces) {
+  // A box whose faces are obstacles, split by a wall at x = 2 up to z = 1.2: the way over it
+  // runs 0.4 m under the box's top face, through passage voxels (0.35–0.45 m from a face).
+  // Every reached pose has a path that never leaves the reached voxels (no jump through the
+  // wall from the vehicle).
+  OccupancyMap map(boxConfig(Vec3::Zero(), Vec3(4.0, 3.0, 2.0)));
+  for (std::size_t i = 0; i < map.numVoxels(); ++i) map.setState(map.indexOf(i), VoxelState::kFree);
+  fillBox(map, Vec3(1.9, -1.0, -1.0), Vec3(2.1, 4.0, 1.2), VoxelState::kOccupied);
+  map.commitUpdate();
+  const DistanceField edf = fieldOf(map);
+  FrontierReachabilityConfig cfg = radius(0.45);
+  cfg.passage_clearance_m = 0.35;
+  FrontierReachability reach(cfg);
+  const Vec3 here(1.05, 1.55, 0.75);
+  ASSERT_TRUE(reach.update(map, edf, here).start_found);
+  ASSERT_TRUE(reach.poseReached(map.linearIndex(map.voxelAt(Vec3(3.05, 1.55, 0.75)))));  // over the wall
+  std::size_t checked = 0;
+  for (std::size_t i = 0; i < map.numVoxels(); i += 7) {
+    if (!reach.poseReached(i)) continue;
+    const std::vector<Vec3> path = reach.pathTo(i, [](const Vec3&, const Vec3&) { return false; });
+    ASSERT_GE(path.size(), 1u) << map.indexOf(i).transpose();
+    for (std::size_t k = 1; k < path.size(); ++k)
+      for (int s = 0; s <= 20; ++s) {
+        const Vec3 p = path[k - 1] + (path[k] - path[k - 1]) * (s / 20.0);
+        ASSERT_TRUE(reach.poseReached(map.linearIndex(map.voxelAt(p))))
+            << "pose " << map.indexOf(i).transpose() << " segment " << k << " at " << p.transpose();
+      }
+    ++checked;
+  }
+  EXPECT_GT(checked, 1000u);
+}
+
 TEST(FrontierReachability, StartNextToUnknownIsRecoveredToTheNearestPoses) {
   // Open box with an unknown column around the start (the unseen cone under a camera): the
   // start voxel is no pose; the search starts from the poses within 1 m.

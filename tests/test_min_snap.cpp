@@ -5,7 +5,9 @@
 #include <random>
 
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/distance_field.hpp"
 #include "voxplore/planning/min_snap_trajectory.hpp"
+#include "voxplore/planning/path_to_trajectory.hpp"
 
 using namespace voxplore;
 
@@ -144,4 +146,41 @@ TEST(MinSnap, BadInputIsRefused) {
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("v_max"), std::string::npos);
   }
+}
+
+TEST(PathToTrajectory, AStaircaseOfVoxelStepsIsFlownRestToRestNotOnADivergedSmoothCurve) {
+  // A path along a staircase of 0.1 m steps (a global path through a narrow passage): the
+  // smooth trajectory through it takes more than 20 minutes (its time allocation diverges),
+  // so each segment is flown rest to rest instead, within three times that bound.
+  MapConfig mc;
+  mc.box_min_W = Vec3(-2, -2, 0);
+  mc.box_max_W = Vec3(3, 3, 2.5);
+  mc.resolution_m = 0.1;
+  OccupancyMap map(mc);
+  for (std::size_t i = 0; i < map.numVoxels(); ++i) map.setState(map.indexOf(i), VoxelState::kFree);
+  map.commitUpdate();
+  DistanceField edf(1.0);
+  edf.computeFull(map);
+  PlanningContext ctx;
+  ctx.map = &map;
+  ctx.distance_field = &edf;
+  ctx.limits.v_max = 1.5;
+  ctx.limits.a_max = 2.5;
+  std::vector<Vec3> path;
+  for (int i = 0; i < 8; ++i) path.push_back(Vec3(0.1 * (i / 2), 0.1 * ((i + 1) / 2), 1.0));
+  const std::vector<double> yaws(path.size(), 0.0);
+  ctx.p_W = path.front();
+  ASSERT_GT(MinSnapTrajectory::plan(path, yaws, ctx.limits).duration(), 1200.0);
+  const PathTrajectory flight = pathToTrajectory(path, yaws, 0.0, ctx, MinSnapOptions{});
+  ASSERT_TRUE(flight.ok) << flight.error;
+  ASSERT_EQ(flight.trajectories.size(), path.size() - 1);
+  double total = 0.0, bound = 0.0;
+  for (std::size_t i = 0; i < flight.trajectories.size(); ++i) {
+    const MinSnapTrajectory& t = flight.trajectories[i];
+    EXPECT_NEAR((t.sample(0.0).p - path[i]).norm(), 0.0, 1e-9);
+    EXPECT_NEAR((t.sample(t.duration()).p - path[i + 1]).norm(), 0.0, 1e-9);
+    total += t.duration();
+    bound += trapezoidalTime((path[i + 1] - path[i]).norm(), ctx.limits.v_max, ctx.limits.a_max);
+  }
+  EXPECT_LE(total, 3.0 * bound + 2.0);
 }

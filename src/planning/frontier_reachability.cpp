@@ -198,7 +198,13 @@ void FrontierReachability::search() {
           const float dist = field.distance(j);
           const bool flown = traversed && traversed[j] && map.voxel(j).state == VoxelState::kFree && dist >= Rt;
           if (!flown && !(dist >= R && in_box[a][static_cast<std::size_t>(nc)])) continue;
-          const bool full = flown || (dist >= R_full && in_box_full[a][static_cast<std::size_t>(nc)]);
+          // Full clearance: all three coordinates against the box (`cur` itself may be a
+          // passage voxel, in the box only by the passage radius).
+          Index3 cj = c;
+          cj[a] = nc;
+          const bool full = flown || (dist >= R_full && in_box_full[0][static_cast<std::size_t>(cj.x())] &&
+                                      in_box_full[1][static_cast<std::size_t>(cj.y())] &&
+                                      in_box_full[2][static_cast<std::size_t>(cj.z())]);
           relax(j, d + (full ? 1 : K));
         }
       }
@@ -413,7 +419,7 @@ std::vector<Vec3> FrontierReachability::pathTo(std::size_t pose,
         const std::size_t j = map.linearIndex(nb);
         if (pose_steps_[j] != kUnreached && pose_steps_[j] + enter == s) down = j;
       }
-    if (down == v) break;  // cannot happen on settled costs; stop rather than loop
+    if (down == v) return {};  // cannot happen on settled costs; no path rather than a jump
     voxels.push_back(down);
   }
   std::reverse(voxels.begin(), voxels.end());

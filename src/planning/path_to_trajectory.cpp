@@ -27,8 +27,21 @@ MinSnapTrajectory clearTrajectory(std::vector<Vec3> knots, std::vector<double> y
   const OccupancyMap& map = *ctx.map;
   const DistanceField& edf = *ctx.distance_field;
   const double step_s = 0.5 * map.resolution() / std::max(ctx.limits.v_max, 1e-3);
+  // What flying the straight path rest to rest would take: a smooth trajectory many times
+  // slower has had its time allocation diverge (knots a few centimetres apart with a turn
+  // between them); it is not checked sample by sample (that alone can cost seconds).
+  double rest_to_rest_s = 0.0;
+  for (std::size_t i = 1; i < knots.size(); ++i)
+    rest_to_rest_s += std::max(trapezoidalTime((knots[i] - knots[i - 1]).norm(), ctx.limits.v_max, ctx.limits.a_max),
+                               std::abs(wrapPi(yaws[i] - yaws[i - 1])) / ctx.limits.yaw_rate_max);
+  const double slowest_s = 3.0 * rest_to_rest_s + 2.0;
   for (int attempt = 0;; ++attempt) {
     MinSnapTrajectory traj = MinSnapTrajectory::plan(knots, yaws, ctx.limits, options);
+    if (!(traj.duration() <= slowest_s)) {
+      *problem = "the smooth trajectory takes " + std::to_string(traj.duration()) + " s, more than three times the " +
+                 std::to_string(rest_to_rest_s) + " s of the path flown rest to rest";
+      return traj;
+    }
     const std::vector<Vec3>& kn = traj.knots();
     const std::vector<double>& T = traj.segmentTimes();
     double t0 = 0.0;
