@@ -168,6 +168,47 @@ TEST(Mission, TheRequestCarriesTheTrackFlownSinceThePreviousOne) {
   EXPECT_EQ(m.planningContext(*next, mapper).flown_W, track);
 }
 
+TEST(Mission, ASurfaceSeenAcrossTheCommittedFlightStopsItAndThePlannerIsAskedAgain) {
+  MissionConfig cfg;  // 0.3 m radius + 0.03 m tracking margin
+  Mission m(cfg);
+  const Vec3 start(0, 0, 1.2);
+  m.start(0, start, start, 0.0);
+  TimeNs t = 0;
+  PlanningRequest req;
+  ASSERT_GE(runUntilRequest(m, &t, &req), 0);
+  MapperConfig mc;
+  mc.map.box_min_W = Vec3(-2, -2, 0);
+  mc.map.box_max_W = Vec3(5, 2, 2.5);
+  OccupancyMap map(mc.map);
+  for (std::size_t i = 0; i < map.numVoxels(); ++i) map.setState(map.indexOf(i), VoxelState::kFree);
+  map.commitUpdate();
+  ASSERT_TRUE(m.onPlan(planned(start, Vec3(3, 0, 1.2), cfg.limits), t));
+  t += 200 * kMs;
+  const Vec3 here = m.update(t, poseAt(start)).reference.p_W;
+  EXPECT_FALSE(m.stopIfUnsafe(t, map, here));  // all free
+  // A surface 0.4 m beside the path: outside the 0.33 m clearance.
+  map.setState(map.voxelAt(Vec3(2.0, 0.45, 1.2)), VoxelState::kOccupied);
+  map.commitUpdate();
+  EXPECT_FALSE(m.stopIfUnsafe(t, map, here));
+  // One within the first metre ahead is not judged.
+  OccupancyMap near = map;
+  near.setState(near.voxelAt(here + Vec3(0.5, 0.0, 0.0)), VoxelState::kOccupied);
+  near.commitUpdate();
+  EXPECT_FALSE(m.stopIfUnsafe(t, near, here));
+  // One on the path 2 m ahead stops the flight: the vehicle holds and plans again.
+  map.setState(map.voxelAt(Vec3(2.5, 0.05, 1.2)), VoxelState::kOccupied);
+  map.commitUpdate();
+  std::string why;
+  EXPECT_TRUE(m.stopIfUnsafe(t, map, here, &why));
+  EXPECT_NE(why.find("occupied voxel"), std::string::npos) << why;
+  EXPECT_EQ(m.safetyStops(), 1u);
+  const MissionOutput out = m.update(t + kMs, poseAt(here));
+  ASSERT_TRUE(out.planning.has_value());
+  EXPECT_NEAR((out.reference.p_W - here).norm(), 0.0, 0.01);
+  EXPECT_NEAR(out.reference.v_W.norm(), 0.0, 1e-12);
+  EXPECT_FALSE(m.stopIfUnsafe(t + kMs, map, here));  // nothing committed any more
+}
+
 TEST(Mission, TooManyFailuresInARowEndIt) {
   MissionConfig cfg;
   cfg.max_failed_iterations = 3;

@@ -278,7 +278,9 @@ struct ExplorationRun::Impl {
         if (cfg.reconstruction && k % recon_every == 0) recon.integrate(noisy, camera, T_WB_est * T_BC);
       }
       if (scoring && k % recall_every == 0) result.recall.push_back(recallNow(static_cast<double>(k) * dt));
-      mapper.refreshIfDue(t);
+      // The committed flight is judged again on every refreshed map: a surface seen since it
+      // was planned stops it, and the vehicle plans again from where it is.
+      if (mapper.refreshIfDue(t)) mission.stopIfUnsafe(t, mapper.map(), T_WB_est.translation());
       if (k % vol_every == 0)
         result.volume.push_back({static_cast<double>(k) * dt, map.exploredVolume_m3(), observedM3(), result.distance_flown_m});
 

@@ -76,6 +76,7 @@ void Mission::start(TimeNs t, const Vec3& spawn_W, const Vec3& start_W, double y
   queued_.clear();
   failures_ = 0;
   iterations_ = 0;
+  safety_stops_ = 0;
   flown_W_.clear();
   end_reason_.clear();
   start_W_ = start_W;
@@ -213,6 +214,51 @@ bool Mission::onPlan(const PlanResult& result, TimeNs t) {
     // Nowhere to go from here: turn on the spot to see more, then plan again.
     startSpin(hold_.p_W, hold_.yaw_rad, t);
   }
+  return true;
+}
+
+bool Mission::stopIfUnsafe(TimeNs t, const OccupancyMap& map, const Vec3& p_est_W, std::string* why) {
+  if (phase_ != MissionPhase::kExplore || !trajectory_ || !p_est_W.allFinite()) return false;
+  const double clearance = config_.collision_radius_m + config_.tracking_margin_m;
+  const double r = map.resolution();
+  const int reach = static_cast<int>(std::ceil(clearance / r)) + 1;
+  auto tooClose = [&](const Vec3& p) {
+    const Index3 c = map.voxelAt(p);
+    for (int dz = -reach; dz <= reach; ++dz)
+      for (int dy = -reach; dy <= reach; ++dy)
+        for (int dx = -reach; dx <= reach; ++dx) {
+          const Index3 v = c + Index3(dx, dy, dz);
+          if (!map.contains(v) || map.state(v) != VoxelState::kOccupied) continue;
+          if ((map.voxelCenter_W(v) - p).norm() < clearance) return true;
+        }
+    return false;
+  };
+  const double step_s = 0.5 * r / std::max(config_.limits.v_max, 1e-3);
+  bool ahead = false;  // past the first metre
+  auto unsafeIn = [&](const MinSnapTrajectory& tr, double from_s, Vec3* at) {
+    for (double s = from_s;; s += step_s) {
+      const double ts = std::min(s, tr.duration());
+      const Vec3 p = tr.sample(ts).p;
+      ahead = ahead || (p - p_est_W).norm() > 1.0;
+      if (ahead && tooClose(p)) {
+        *at = p;
+        return true;
+      }
+      if (ts >= tr.duration()) return false;
+    }
+  };
+  Vec3 at = Vec3::Zero();
+  bool unsafe = unsafeIn(*trajectory_, std::max(0.0, secondsBetween(trajectory_t0_, t)), &at);
+  for (std::size_t i = 0; i < queued_.size() && !unsafe; ++i) unsafe = unsafeIn(queued_[i], 0.0, &at);
+  if (!unsafe) return false;
+  const FlatReference now = reference(t);
+  hold_ = FlatReference::hover(now.p_W, now.yaw_rad);
+  trajectory_.reset();
+  queued_.clear();
+  ++safety_stops_;
+  if (why)
+    *why = "the committed flight passes within " + std::to_string(clearance) + " m of an occupied voxel at (" +
+           std::to_string(at.x()) + ", " + std::to_string(at.y()) + ", " + std::to_string(at.z()) + ")";
   return true;
 }
 

@@ -114,6 +114,11 @@ void FrontierReachability::search() {
       hi[a] = std::min(hi[a], dims[a] - 1);
     }
     const Vec3 q0 = (start_W_ - map.origin_W()) / r;
+    // The straight line to a seed never comes closer to obstacles than the vehicle already is
+    // (nor than a passage allows): it leaves the unseen space right above or under a hovering
+    // camera, it does not thread a door diagonally past a jamb.
+    const double line_clearance =
+        std::min<double>(map.contains(sv) ? field_->distance(map.linearIndex(sv)) : 0.0, passageRadius());
     for (int z = lo.z(); z <= hi.z(); ++z)
       for (int y = lo.y(); y <= hi.y(); ++y)
         for (int x = lo.x(); x <= hi.x(); ++x) {
@@ -123,7 +128,9 @@ void FrontierReachability::search() {
           if (!(d <= R) || !isPose(i) || (start_pose && c == sv)) continue;
           const Vec3 q1 = c.cast<double>() + Vec3::Constant(0.5);
           const bool clear = walkSegmentVoxels(q0, q1, SupercoverTies{1e-9}, [&](const Index3& v, double) {
-            return v == sv || !(map.contains(v) && map.state(v) == VoxelState::kOccupied);
+            if (v == sv) return true;
+            if (!map.contains(v) || map.state(v) == VoxelState::kOccupied) return false;
+            return !(field_->distance(map.linearIndex(v)) < line_clearance - 1e-6);
           });
           if (clear) seeds_.emplace_back(i, d);
         }

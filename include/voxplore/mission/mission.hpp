@@ -108,6 +108,17 @@ class Mission {
   /// the camera, the seed and the budget.
   PlanningContext planningContext(const PlanningRequest& request, const Mapper& mapper) const;
 
+  /// Re-checks the rest of the committed flight (the current trajectory from t, then the
+  /// queued ones) against `map` as it is now: a point of it, sampled every half voxel of
+  /// arc, that lies within collision_radius_m + tracking_margin_m of an occupied voxel
+  /// (seen since the flight was planned: the planner kept more) stops the flight. The vehicle
+  /// then holds its current reference and plans again. The first metre ahead of p_est_W is
+  /// not judged (a stop would hardly avoid it, and the segment leaving a recovered start,
+  /// at most 1 m, may have less clearance by design). Returns true when it stopped the flight; `why` says where.
+  bool stopIfUnsafe(TimeNs t, const OccupancyMap& map, const Vec3& p_est_W, std::string* why = nullptr);
+  /// Flights stopped by stopIfUnsafe() so far.
+  std::size_t safetyStops() const { return safety_stops_; }
+
   /// Ends the mission now (the caller's reasons: time budget, collision, a failsafe).
   void abort(const std::string& reason);
 
@@ -140,6 +151,7 @@ class Mission {
   int failures_ = 0;
   std::size_t iterations_ = 0;
   std::vector<Vec3> flown_W_;  ///< track since the last planning request
+  std::size_t safety_stops_ = 0;
   std::string end_reason_;
 };
 
