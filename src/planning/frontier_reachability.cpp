@@ -114,11 +114,45 @@ void FrontierReachability::search() {
       hi[a] = std::min(hi[a], dims[a] - 1);
     }
     const Vec3 q0 = (start_W_ - map.origin_W()) / r;
-    // The straight line to a seed never comes closer to obstacles than the vehicle already is
-    // (nor than a passage allows): it leaves the unseen space right above or under a hovering
-    // camera, it does not thread a door diagonally past a jamb.
-    const double line_clearance =
-        std::min<double>(map.contains(sv) ? field_->distance(map.linearIndex(sv)) : 0.0, passageRadius());
+    // The straight line to a seed never comes closer to an occupied voxel than the vehicle
+    // already is (nor than a passage allows): it leaves the unseen space right above or under
+    // a hovering camera (unknown voxels do not count), it does not thread a door diagonally
+    // past a jamb. Near-occupied voxels of the search cube are marked once.
+    const double keep = passageRadius();
+    const int grow = static_cast<int>(std::ceil(keep / r));
+    Index3 glo = lo - Index3::Constant(grow), ghi = hi + Index3::Constant(grow);
+    for (int a = 0; a < 3; ++a) {
+      glo[a] = std::max(glo[a], 0);
+      ghi[a] = std::min(ghi[a], dims[a] - 1);
+    }
+    // The vehicle outside the grid: an empty cube, no seeds.
+    const bool inside = (hi.array() >= lo.array()).all();
+    const Index3 gd = inside ? Index3(ghi - glo + Index3::Ones()) : Index3::Zero();
+    auto local = [&](const Index3& v) {
+      return static_cast<std::size_t>(v.x() - glo.x()) +
+             static_cast<std::size_t>(gd.x()) * (static_cast<std::size_t>(v.y() - glo.y()) +
+                                                 static_cast<std::size_t>(gd.y()) * static_cast<std::size_t>(v.z() - glo.z()));
+    };
+    // Squared distance (voxel units) to the nearest occupied voxel within `grow`, per voxel.
+    std::vector<int> occ_d2(static_cast<std::size_t>(gd.x()) * gd.y() * gd.z(), std::numeric_limits<int>::max());
+    for (int z = glo.z(); inside && z <= ghi.z(); ++z)
+      for (int y = glo.y(); y <= ghi.y(); ++y)
+        for (int x = glo.x(); x <= ghi.x(); ++x) {
+          if (map.state(Index3(x, y, z)) != VoxelState::kOccupied) continue;
+          for (int dz = -grow; dz <= grow; ++dz)
+            for (int dy = -grow; dy <= grow; ++dy)
+              for (int dx = -grow; dx <= grow; ++dx) {
+                const Index3 v(x + dx, y + dy, z + dz);
+                if ((v.array() < glo.array()).any() || (v.array() > ghi.array()).any()) continue;
+                int& d2 = occ_d2[local(v)];
+                d2 = std::min(d2, dx * dx + dy * dy + dz * dz);
+              }
+        }
+    auto occupiedDistance = [&](const Index3& v) {  // metres, capped at `keep` + one voxel
+      const int d2 = occ_d2[local(v)];
+      return d2 == std::numeric_limits<int>::max() ? keep + r : std::sqrt(static_cast<double>(d2)) * r;
+    };
+    const double line_clearance = std::min(inside && map.contains(sv) ? occupiedDistance(sv) : 0.0, keep);
     for (int z = lo.z(); z <= hi.z(); ++z)
       for (int y = lo.y(); y <= hi.y(); ++y)
         for (int x = lo.x(); x <= hi.x(); ++x) {
@@ -130,7 +164,8 @@ void FrontierReachability::search() {
           const bool clear = walkSegmentVoxels(q0, q1, SupercoverTies{1e-9}, [&](const Index3& v, double) {
             if (v == sv) return true;
             if (!map.contains(v) || map.state(v) == VoxelState::kOccupied) return false;
-            return !(field_->distance(map.linearIndex(v)) < line_clearance - 1e-6);
+            if ((v.array() < glo.array()).any() || (v.array() > ghi.array()).any()) return true;
+            return !(occupiedDistance(v) < line_clearance - 1e-6);
           });
           if (clear) seeds_.emplace_back(i, d);
         }
