@@ -189,9 +189,9 @@ TEST(FrontierReachability, RoomBehindADoorNarrowerThanTheVehicleIsSeenNotEntered
   EXPECT_EQ(reach.stats().reachable_frontiers, 0u);
 }
 
-TEST(FrontierReachability, ADoorTheVehicleFlewThroughStaysOpenThoughMappedNarrower) {
-  // Two rooms split by a wall at x = 5 with a 0.8 m door: poses need 0.45 m, the door gives
-  // 0.4. The vehicle is in the east room; the west room has an unknown end (x < 1).
+/// Two rooms split by a wall at x = 5 with a 0.8 m door (0.4 m of clearance in it), both
+/// known free but for the west room's end (x < 1), unknown.
+OccupancyMap roomsJoinedByANarrowDoor() {
   OccupancyMap map(boxConfig(Vec3::Zero(), Vec3(10.0, 6.0, 2.5)));
   fillBox(map, Vec3::Constant(-1), Vec3::Constant(11), VoxelState::kOccupied);
   fillBox(map, Vec3(0.15, 0.15, 0.15), Vec3(4.9, 5.85, 2.35), VoxelState::kFree);
@@ -199,6 +199,13 @@ TEST(FrontierReachability, ADoorTheVehicleFlewThroughStaysOpenThoughMappedNarrow
   fillBox(map, Vec3(5.15, 0.15, 0.15), Vec3(9.85, 5.85, 2.35), VoxelState::kFree);
   fillBox(map, Vec3(0.15, 0.15, 0.15), Vec3(1.0, 5.85, 2.35), VoxelState::kUnknown);
   map.commitUpdate();
+  return map;
+}
+
+TEST(FrontierReachability, ADoorTheVehicleFlewThroughStaysOpenThoughMappedNarrower) {
+  // Two rooms split by a wall at x = 5 with a 0.8 m door: poses need 0.45 m, the door gives
+  // 0.4. The vehicle is in the east room; the west room has an unknown end (x < 1).
+  const OccupancyMap map = roomsJoinedByANarrowDoor();
   const DistanceField edf = fieldOf(map);
   const Vec3 here(7.0, 3.0, 1.2);
   const std::size_t west = map.linearIndex(map.voxelAt(Vec3(0.95, 3.05, 1.25)));
@@ -237,13 +244,7 @@ TEST(FrontierReachability, PassagesJoinRoomsButAreNoPlaceToLookFrom) {
   // The same 0.8 m door, nothing flown: with a passage clearance of 0.35 m the first wave
   // crosses the door (0.4 m there), the west frontiers become reachable, and every access
   // pose keeps the full 0.45 m.
-  OccupancyMap map(boxConfig(Vec3::Zero(), Vec3(10.0, 6.0, 2.5)));
-  fillBox(map, Vec3::Constant(-1), Vec3::Constant(11), VoxelState::kOccupied);
-  fillBox(map, Vec3(0.15, 0.15, 0.15), Vec3(4.9, 5.85, 2.35), VoxelState::kFree);
-  fillBox(map, Vec3(4.9, 2.6, 0.15), Vec3(5.1, 3.4, 2.0), VoxelState::kFree);  // door
-  fillBox(map, Vec3(5.15, 0.15, 0.15), Vec3(9.85, 5.85, 2.35), VoxelState::kFree);
-  fillBox(map, Vec3(0.15, 0.15, 0.15), Vec3(1.0, 5.85, 2.35), VoxelState::kUnknown);
-  map.commitUpdate();
+  const OccupancyMap map = roomsJoinedByANarrowDoor();
   const DistanceField edf = fieldOf(map);
   const Vec3 here(7.0, 3.0, 1.2);
   FrontierReachabilityConfig cfg = radius(0.45);
