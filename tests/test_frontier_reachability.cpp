@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <map>
 #include <random>
 #include <vector>
 
@@ -437,6 +438,21 @@ TEST(FrontierReachability, AgreesWithTheWholeGridSearchOnRandomMaps) {
       EXPECT_LE(dp.maxCoeff(), ref[k] + 1) << "trial " << trial;
     }
     EXPECT_EQ(reach.stats().reachable_frontiers, reachable);
+    // The frontiers of each access pose are exactly those whose access pose it is, and every
+    // reachable frontier has one.
+    std::map<std::uint32_t, std::vector<std::size_t>> by_pose;
+    for (std::size_t f : reach.reachableFrontiers()) by_pose[reach.accessPose(f)].push_back(f);
+    std::size_t listed = 0;
+    for (const auto& [pose, list] : by_pose) {
+      ASSERT_EQ(reach.frontiersAccessedFrom(pose), list) << "trial " << trial;
+      listed += list.size();
+    }
+    EXPECT_EQ(listed, reachable);
+    EXPECT_TRUE(reach.frontiersAccessedFrom(FrontierReachability::kUnreached).empty());
+    // A voxel that is not a frontier has no access pose, a pose included.
+    if (!by_pose.empty()) {
+      EXPECT_FALSE(reach.frontierReachable(by_pose.begin()->first));
+    }
     reachable_seen += reachable;
   }
   // The maps exercise both outcomes.

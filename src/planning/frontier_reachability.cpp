@@ -96,6 +96,7 @@ void FrontierReachability::search() {
   pose_steps_.assign(n, kUnreached);
   access_pose_.assign(n, kUnreached);
   access_steps_.assign(n, kUnreached);
+  frontier_access_.clear();
   seeds_.clear();
   stats_ = ReachabilityStats{};
   stats_.frontiers = map.numFrontiers();
@@ -195,6 +196,26 @@ void FrontierReachability::search() {
     }
   }
 
+  // Every voxel's class, in one sweep through memory: 0 not a pose, 1 a passage voxel
+  // (isPose() only), 2 an access pose (isAccessPose(): the full clearance or flown through).
+  // The waves then read one byte per neighbour.
+  cls_.resize(n);
+  {
+    const float* dist = field.data().data();
+    std::size_t i = 0;
+    for (int z = 0; z < dims.z(); ++z)
+      for (int y = 0; y < dims.y(); ++y) {
+        const bool yz = in_box[1][static_cast<std::size_t>(y)] && in_box[2][static_cast<std::size_t>(z)];
+        const bool yz_full = in_box_full[1][static_cast<std::size_t>(y)] && in_box_full[2][static_cast<std::size_t>(z)];
+        for (int x = 0; x < dims.x(); ++x, ++i) {
+          const float d = dist[i];
+          const bool flown = traversed && traversed[i] && d >= Rt && map.voxel(i).state == VoxelState::kFree;
+          if (flown || (d >= R_full && yz_full && in_box_full[0][static_cast<std::size_t>(x)])) cls_[i] = 2;
+          else cls_[i] = d >= R && yz && in_box[0][static_cast<std::size_t>(x)] ? 1 : 0;
+        }
+      }
+  }
+
   // Wave 1: shortest paths over poses, face neighbours, by Dial's bucket queue. Entering a
   // voxel with the full clearance (or flown through) costs one step, a passage voxel
   // kPassageStepCost: a narrow way is taken only when the wide one is that much longer. A
@@ -215,6 +236,7 @@ void FrontierReachability::search() {
   };
   std::vector<std::uint32_t> queue;  // reached poses, in the order they were settled
   queue.reserve(1024);
+  const std::uint8_t* cls = cls_.data();
   for (std::uint32_t d = 0; pending > 0 || next_seed < seeds_.size(); ++d) {
     if (pending == 0) d = std::max(d, seedStep(seeds_[next_seed].second));
     while (next_seed < seeds_.size() && seedStep(seeds_[next_seed].second) <= d) {
@@ -235,19 +257,8 @@ void FrontierReachability::search() {
           const int nc = c[a] + sgn;
           if (nc < 0 || nc >= dims[a]) continue;
           const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(cur) + sgn * s);
-          if (pose_steps_[j] <= d + 1) continue;
-          // isPose(j), with the box test on the one coordinate that differs from `cur`'s.
-          const float dist = field.distance(j);
-          const bool flown = traversed && traversed[j] && map.voxel(j).state == VoxelState::kFree && dist >= Rt;
-          if (!flown && !(dist >= R && in_box[a][static_cast<std::size_t>(nc)])) continue;
-          // Full clearance: all three coordinates against the box (`cur` itself may be a
-          // passage voxel, in the box only by the passage radius).
-          Index3 cj = c;
-          cj[a] = nc;
-          const bool full = flown || (dist >= R_full && in_box_full[0][static_cast<std::size_t>(cj.x())] &&
-                                      in_box_full[1][static_cast<std::size_t>(cj.y())] &&
-                                      in_box_full[2][static_cast<std::size_t>(cj.z())]);
-          relax(j, d + (full ? 1 : K));
+          if (pose_steps_[j] <= d + 1 || cls[j] == 0) continue;
+          relax(j, d + (cls[j] == 2 ? 1 : K));
         }
       }
     }
@@ -258,27 +269,19 @@ void FrontierReachability::search() {
   // Wave 2: from every reached pose at once, through known-free voxels, 26 neighbours, up to
   // the access radius in Chebyshev steps. Poses are reached at step 0 from themselves.
   const auto max_steps = static_cast<std::uint32_t>(std::floor(config_.access_radius_m / r + 1e-9));
+  // Its sources are the reached poses with the full clearance (or flown through; without
+  // passages, every reached pose): a voxel of a narrow passage is crossed on the way, never
+  // a place to stop and look from. Only
+  // sources with a non-source neighbour can spread: the wave starts from those (same result,
+  // less work). A pose's face neighbour that is a pose is reached too, so a non-source
+  // neighbour is one that is not an access pose. Sources are marked in cls_ (bit 2).
   std::vector<std::uint32_t> wave;
-  wave.reserve(queue.size());
-  // Its sources are the reached poses with the full clearance (or flown through): a voxel
-  // of a narrow passage is crossed on the way, never a place to stop and look from.
-  std::vector<std::uint32_t> sources;
-  if (passages) sources.reserve(queue.size());
+  wave.reserve(queue.size() / 4 + 16);
   for (std::uint32_t p : queue) {
-    if (passages && !isAccessPose(p)) continue;
+    if (cls_[p] != 2) continue;
     access_pose_[p] = p;
     access_steps_[p] = 0;
-    if (passages) sources.push_back(p);
-  }
-  const std::vector<std::uint32_t>& wave_sources = passages ? sources : queue;
-  // A voxel reached at step s <= max_steps on the way to a frontier's neighbour lies within
-  // Chebyshev distance max_steps + 1 of the frontier, and so does every voxel before it on
-  // its way from the pose: the wave runs only there (the result is the same, the work is
-  // proportional to the space near frontiers, not to all the free space).
-  markNearFrontiers(static_cast<int>(std::min<std::uint32_t>(max_steps, 1u << 20)) + 1);
-  // Only sources with a non-source neighbour can spread: start from those (same result, less
-  // work).
-  for (std::uint32_t p : wave_sources) {
+    cls_[p] |= kSourceBit;
     const Index3 c = map.indexOf(p);
     bool border = false;
     for (int a = 0; a < 3 && !border; ++a)
@@ -286,33 +289,59 @@ void FrontierReachability::search() {
         const int nc = c[a] + sgn;
         if (nc < 0 || nc >= dims[a]) continue;
         const std::ptrdiff_t s = a == 0 ? sx : (a == 1 ? sy : sz);
-        border = access_pose_[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(p) + sgn * s)] == kUnreached;
+        border = (cls_[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(p) + sgn * s)] & 3) != 2;
       }
     if (border) wave.push_back(p);
   }
+  // A voxel reached at step s <= max_steps on the way to a frontier's neighbour lies within
+  // Chebyshev distance max_steps + 1 of the frontier, and so does every voxel before it on
+  // its way from the pose: the wave runs only there (the result is the same, the work is
+  // proportional to the space near frontiers, not to all the free space).
+  markNearFrontiers(static_cast<int>(std::min<std::uint32_t>(max_steps, 1u << 20)) + 1);
+  // The 26 neighbour offsets, for voxels off the grid faces (no bounds to check).
+  std::ptrdiff_t around[26];
+  {
+    int k = 0;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (dx || dy || dz) around[k++] = dx * sx + dy * sy + dz * sz;
+  }
+  std::uint8_t* open = open_.data();
   for (std::size_t h = 0; h < wave.size(); ++h) {
     const std::uint32_t cur = wave[h];
     const std::uint32_t step = access_steps_[cur] + 1;
     if (step > max_steps) continue;
+    const std::uint32_t pose = access_pose_[cur];
+    auto enter = [&](std::size_t j) {
+      if (!open[j]) return;
+      open[j] = 0;
+      access_pose_[j] = pose;
+      access_steps_[j] = step;
+      wave.push_back(static_cast<std::uint32_t>(j));
+    };
     const Index3 c = map.indexOf(cur);
+    if (c.x() > 0 && c.y() > 0 && c.z() > 0 && c.x() + 1 < dims.x() && c.y() + 1 < dims.y() && c.z() + 1 < dims.z()) {
+      for (std::ptrdiff_t o : around) enter(static_cast<std::size_t>(static_cast<std::ptrdiff_t>(cur) + o));
+      continue;
+    }
     for (int dz = -1; dz <= 1; ++dz) {
       if (c.z() + dz < 0 || c.z() + dz >= dims.z()) continue;
       for (int dy = -1; dy <= 1; ++dy) {
         if (c.y() + dy < 0 || c.y() + dy >= dims.y()) continue;
         for (int dx = -1; dx <= 1; ++dx) {
           if (c.x() + dx < 0 || c.x() + dx >= dims.x()) continue;
-          const std::size_t j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(cur) + dx * sx + dy * sy + dz * sz);
-          if (!open_[j]) continue;
-          open_[j] = 0;
-          access_pose_[j] = access_pose_[cur];
-          access_steps_[j] = step;
-          wave.push_back(static_cast<std::uint32_t>(j));
+          enter(static_cast<std::size_t>(static_cast<std::ptrdiff_t>(cur) + dx * sx + dy * sy + dz * sz));
         }
       }
     }
   }
-  for (std::size_t f : map.frontierIndices())
-    if (frontierReachable(f)) ++stats_.reachable_frontiers;
+  // Every frontier's access pose, once: the queries that follow read this list.
+  for (std::size_t f : map.frontierIndices()) {
+    const std::uint32_t pose = accessPoseOf(f);
+    frontier_access_.emplace_back(f, pose);
+    if (pose != kUnreached) ++stats_.reachable_frontiers;
+  }
 }
 
 void FrontierReachability::addTraversed(const OccupancyMap& map, const std::vector<Vec3>& track_W) {
@@ -356,42 +385,63 @@ void FrontierReachability::markNearFrontiers(int radius) {
                     dz = static_cast<std::size_t>(d.z());
   open_.assign(n, 0);
   scratch_.assign(n, 0);
-  for (std::size_t f : map.frontierIndices()) open_[f] = 1;
-  // The Chebyshev ball is a cube: dilate along x, then y, then z. A pass sweeps its lines
-  // forwards and backwards, keeping per line the last marked position; lines are processed
-  // a block of `inner` contiguous voxels at a time, so every sweep streams through memory.
+  // The Chebyshev ball is a cube: dilate along x, then y, then z. Along x (contiguous rows),
+  // each frontier voxel marks its run of 2·radius + 1 voxels (frontiers are sparse: most rows
+  // have none).
+  std::vector<std::size_t> frontiers = map.frontierIndices();
+  const std::size_t rad = static_cast<std::size_t>(radius);
+  for (std::size_t f : frontiers) {
+    const std::size_t x = f % dx, row = f - x;
+    const std::size_t lo = x >= rad ? x - rad : 0, hi = std::min(dx - 1, x + rad);
+    std::fill(scratch_.begin() + static_cast<std::ptrdiff_t>(row + lo), scratch_.begin() + static_cast<std::ptrdiff_t>(row + hi + 1),
+              std::uint8_t{1});
+  }
+  // Along y and z: a pass sweeps its lines forwards and backwards, keeping per line the last
+  // marked position; lines are processed a block of `inner` contiguous voxels at a time, so
+  // every sweep streams through memory.
   auto pass = [&](const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst, std::size_t stride,
                   std::size_t length, std::size_t inner, std::size_t outer, std::size_t outer_stride) {
     last_.resize(inner);
+    std::int32_t* __restrict last = last_.data();  // distinct from the bytes: the loops vectorise
     for (std::size_t o = 0; o < outer; ++o) {
       const std::size_t base = o * outer_stride;
       std::fill(last_.begin(), last_.end(), -radius - 1);
       for (std::size_t k = 0; k < length; ++k) {
-        const std::size_t row = base + k * stride;
+        const std::uint8_t* __restrict in = src.data() + base + k * stride;
+        std::uint8_t* __restrict out = dst.data() + base + k * stride;
+        const auto kk = static_cast<std::int32_t>(k);
         for (std::size_t i = 0; i < inner; ++i) {
-          if (src[row + i]) last_[i] = static_cast<std::int32_t>(k);
-          dst[row + i] = static_cast<std::int32_t>(k) - last_[i] <= radius;
+          last[i] = in[i] ? kk : last[i];
+          out[i] = kk - last[i] <= radius;
         }
       }
       std::fill(last_.begin(), last_.end(), static_cast<std::int32_t>(length) + radius + 1);
       for (std::size_t k = length; k-- > 0;) {
-        const std::size_t row = base + k * stride;
+        const std::uint8_t* __restrict in = src.data() + base + k * stride;
+        std::uint8_t* __restrict out = dst.data() + base + k * stride;
+        const auto kk = static_cast<std::int32_t>(k);
         for (std::size_t i = 0; i < inner; ++i) {
-          if (src[row + i]) last_[i] = static_cast<std::int32_t>(k);
-          dst[row + i] |= last_[i] - static_cast<std::int32_t>(k) <= radius;
+          last[i] = in[i] ? kk : last[i];
+          out[i] = static_cast<std::uint8_t>(out[i] | (last[i] - kk <= radius));
         }
       }
     }
   };
-  pass(open_, scratch_, 1, dx, 1, dy * dz, dx);
   pass(scratch_, open_, dx, dy, dx, dz, dx * dy);
   pass(open_, scratch_, dx * dy, dz, dx * dy, 1, 0);
+  // Open: near a frontier, known free, not a source of the wave.
+  const Voxel* voxels = map.voxels().data();
   for (std::size_t i = 0; i < n; ++i)
-    open_[i] = scratch_[i] && access_pose_[i] == kUnreached && map.voxel(i).state == VoxelState::kFree;
+    open_[i] = scratch_[i] && !(cls_[i] & kSourceBit) && voxels[i].state == VoxelState::kFree;
 }
 
 std::uint32_t FrontierReachability::accessPose(std::size_t linear) const {
-  if (!map_ || linear >= access_pose_.size() || !map_->isFrontier(map_->indexOf(linear))) return kUnreached;
+  const auto it = std::lower_bound(frontier_access_.begin(), frontier_access_.end(), linear,
+                                   [](const std::pair<std::size_t, std::uint32_t>& e, std::size_t v) { return e.first < v; });
+  return it != frontier_access_.end() && it->first == linear ? it->second : kUnreached;
+}
+
+std::uint32_t FrontierReachability::accessPoseOf(std::size_t linear) const {
   // The neighbour the access wave reached first (fewest steps, then the lowest pose cost).
   const OccupancyMap& map = *map_;
   const Index3 c = map.indexOf(linear);
@@ -427,8 +477,16 @@ double FrontierReachability::frontierCost_m(std::size_t linear) const {
 std::vector<std::size_t> FrontierReachability::reachableFrontiers() const {
   std::vector<std::size_t> out;
   if (!map_) return out;
-  for (std::size_t f : map_->frontierIndices())
-    if (frontierReachable(f)) out.push_back(f);
+  for (const auto& [f, pose] : frontier_access_)
+    if (pose != kUnreached) out.push_back(f);
+  return out;
+}
+
+std::vector<std::size_t> FrontierReachability::frontiersAccessedFrom(std::uint32_t pose) const {
+  std::vector<std::size_t> out;
+  if (pose == kUnreached) return out;
+  for (const auto& [f, p] : frontier_access_)
+    if (p == pose) out.push_back(f);
   return out;
 }
 

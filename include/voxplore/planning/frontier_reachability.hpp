@@ -105,6 +105,7 @@ class FrontierReachability {
   /// Path length bound to a reached pose (steps × resolution, plus the recovery segment);
   /// +infinity when not reached.
   double poseCost_m(std::size_t linear) const;
+  /// The frontier queries below refer to the frontiers of the map at the last update().
   /// True when frontier voxel `linear` is reachable (false for any other voxel).
   bool frontierReachable(std::size_t linear) const { return accessPose(linear) != kUnreached; }
   /// The access pose of a reachable frontier voxel (kUnreached otherwise).
@@ -114,6 +115,8 @@ class FrontierReachability {
   double frontierCost_m(std::size_t linear) const;
   /// Reachable frontier voxels, ascending.
   std::vector<std::size_t> reachableFrontiers() const;
+  /// The reachable frontier voxels whose access pose is `pose`, ascending.
+  std::vector<std::size_t> frontiersAccessedFrom(std::uint32_t pose) const;
 
   /// The global path from the vehicle to reached pose `pose` (empty if not reached): the
   /// search's voxel path, then shortened greedily — each waypoint is joined to the farthest
@@ -130,6 +133,7 @@ class FrontierReachability {
   bool isAccessPose(std::size_t linear) const;   ///< a source of wave 2: collision radius or flown
   bool isClearPose(std::size_t linear) const;    ///< keeps the collision radius from all obstacles
   double passageRadius() const;
+  std::uint32_t accessPoseOf(std::size_t frontier) const;  ///< accessPose() of a known frontier voxel
   void search();
   /// open_ = voxels within Chebyshev distance `radius` of a frontier voxel, known free.
   void markNearFrontiers(int radius);
@@ -148,6 +152,12 @@ class FrontierReachability {
   // Wave 1: steps from the start per voxel (kUnreached: not a reached pose); the recovery
   // distance of each seed, per seed voxel.
   std::vector<std::uint32_t> pose_steps_;
+  // Per voxel: 0 not a pose, 1 a passage voxel, 2 an access pose; | kSourceBit: a source of
+  // wave 2 (a reached access pose).
+  static constexpr std::uint8_t kSourceBit = 4;
+  std::vector<std::uint8_t> cls_;
+  // Every frontier voxel of the map at the search (ascending) and its access pose.
+  std::vector<std::pair<std::size_t, std::uint32_t>> frontier_access_;
   std::uint32_t passage_step_cost_ = 1;  // of the last search (1: no passage voxels)
   std::vector<std::pair<std::size_t, double>> seeds_;
   // Wave 2: per voxel, the pose the access wave reached it from, and its Chebyshev steps.

@@ -342,8 +342,8 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   // seen from it.
   if (have_best && best.global) {
     std::vector<std::size_t> mine;  // its frontiers not yet set aside (those are already its)
-    for (std::size_t f : reach_.reachableFrontiers())
-      if (reach_.accessPose(f) == best.pose && !setAside(f)) mine.push_back(f);
+    for (std::size_t f : reach_.frontiersAccessedFrom(best.pose))
+      if (!setAside(f)) mine.push_back(f);
     PoseVisits& pv = pose_visits_[best.pose];
     pv.visits = mine.size() < pv.frontiers ? 1 : pv.visits + 1;
     pv.frontiers = mine.size();
