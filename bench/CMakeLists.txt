@@ -23,3 +23,7 @@ find_package(embree 3 REQUIRED)
 add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE voxplore::core voxplore::control voxplore::sim_sensors voxplore::sim_vehicle voxplore::sim_world embree)
 voxplore_set_warnings(bench_sim)
+
+add_executable(bench_global_search bench_global_search.cpp)
+target_link_libraries(bench_global_search PRIVATE voxplore::planning voxplore::sim_world voxplore::sim_sensors)
+voxplore_set_warnings(bench_global_search)

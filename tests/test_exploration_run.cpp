@@ -350,10 +350,10 @@ TEST(ExplorationRun, EveryRoomOfATwoStoreyBuildingIsEnteredAndTheThesisPlannerSt
   EXPECT_EQ(on.result.collisions, 0u) << "at " << on.result.collision_p_W.transpose();
   EXPECT_EQ(on.rooms_entered.size(), 4u);
   EXPECT_FALSE(on.closet_entered);  // seen through the slit, never flown into
-  // What stays unseen (about 1 %) is the far end of the closet, visible from outside only
-  // through the slit at a grazing angle: its frontiers are set aside as not observable from
-  // their access poses.
-  EXPECT_GE(on.result.coverage, 0.985);
+  // What stays unseen (under 1 %) is mostly the far end of the closet, visible from outside
+  // only through the slit at a grazing angle: its frontiers are set aside as not observable
+  // from their access poses.
+  EXPECT_GE(on.result.coverage, 0.99);
   EXPECT_EQ(on.result.reachable_frontiers_at_end, 0);
   EXPECT_LT(on.result.sim_duration_s, 400.0);
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <map>
 #include <random>
 #include <vector>
@@ -330,6 +331,62 @@ TEST(FrontierReachability, StartNextToUnknownIsRecoveredToTheNearestPoses) {
   EXPECT_FALSE(reach.update(map, edf, start).start_found);
   EXPECT_EQ(reach.stats().poses, 0u);
   EXPECT_TRUE(reach.pathTo(goal, [](const Vec3&, const Vec3&) { return true; }).empty());
+}
+
+TEST(FrontierReachability, RecoveryLinesKeepTheVehiclesOwnDistanceToOccupiedVoxels) {
+  // The vehicle hovers under an unseen patch (its voxel is no pose), 0.4 m from a post one
+  // voxel thick. Straight lines to poses behind the post would graze it: the recovery must
+  // not take them (only occupied voxels count; the unknown patch right above it does not).
+  OccupancyMap map(boxConfig(Vec3::Zero(), Vec3(4.0, 4.0, 3.0)));
+  fillBox(map, Vec3::Constant(-1), Vec3::Constant(11), VoxelState::kOccupied);
+  fillBox(map, Vec3::Constant(0.15), Vec3(3.85, 3.85, 2.85), VoxelState::kFree);
+  fillBox(map, Vec3(0.94, 1.94, 1.64), Vec3(1.06, 2.06, 1.76), VoxelState::kUnknown);
+  fillBox(map, Vec3(1.44, 1.94, 0.1), Vec3(1.46, 2.06, 2.9), VoxelState::kOccupied);  // the post
+  map.commitUpdate();
+  const DistanceField edf = fieldOf(map);
+  FrontierReachability reach(radius(0.3));
+  const Vec3 start(1.05, 2.05, 1.55);
+  ASSERT_LT(edf.distanceAt(map, start), 0.3);
+  ASSERT_TRUE(reach.update(map, edf, start).start_found);
+  std::vector<Vec3> occupied;
+  for (int z = 0; z < map.dims().z(); ++z)
+    for (int y = 0; y < map.dims().y(); ++y)
+      for (int x = 0; x < map.dims().x(); ++x)
+        if (map.state(Index3(x, y, z)) == VoxelState::kOccupied &&
+            (map.voxelCenter_W(Index3(x, y, z)) - start).norm() < 2.0)  // the nearest to any line point
+          occupied.push_back(map.voxelCenter_W(Index3(x, y, z)));
+  auto toOccupied = [&](const Vec3& p) {
+    double d = std::numeric_limits<double>::infinity();
+    for (const Vec3& o : occupied) d = std::min(d, (o - p).norm());
+    return d;
+  };
+  const double own = toOccupied(map.voxelCenter_W(map.voxelAt(start)));
+  ASSERT_NEAR(own, 0.4, 1e-9);
+  // Every reached pose within the recovery radius: the first segment of its path (the
+  // recovery line, unshortened) keeps the vehicle's distance (at most the clearance a
+  // passage needs, here the collision radius), less half a voxel diagonal.
+  const double keep = std::min(own, 0.3);
+  std::size_t checked = 0, behind_post = 0;
+  for (int z = 0; z < map.dims().z(); ++z)
+    for (int y = 0; y < map.dims().y(); ++y)
+      for (int x = 0; x < map.dims().x(); ++x) {
+        const Index3 c(x, y, z);
+        const Vec3 p = map.voxelCenter_W(c);
+        const std::size_t i = map.linearIndex(c);
+        if ((p - start).norm() > 1.0 || !reach.poseReached(i)) continue;
+        const std::vector<Vec3> path = reach.pathTo(i, [](const Vec3&, const Vec3&) { return true; });
+        ASSERT_GE(path.size(), 2u);
+        ASSERT_EQ(path.front(), start);
+        for (int k = 0; k <= 100; ++k) {  // every 1 cm or less
+          const Vec3 q = start + (path[1] - start) * (k / 100.0);
+          ASSERT_GE(toOccupied(q), keep - 0.5 * std::sqrt(3.0) * 0.1 - 1e-9) << "pose " << p.transpose() << " seed "
+                                                                         << path[1].transpose();
+        }
+        ++checked;
+        if (p.x() > 1.7 && std::abs(p.y() - 2.05) < 0.15 && std::abs(p.z() - 1.55) < 0.15) ++behind_post;
+      }
+  EXPECT_GT(checked, 100u);
+  EXPECT_GT(behind_post, 0u);  // poses straight behind the post are reached, around it
 }
 
 /// Reference: both waves over the whole grid (no restriction to the space near frontiers),

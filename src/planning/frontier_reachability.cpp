@@ -94,9 +94,8 @@ void FrontierReachability::search() {
   const double r = map.resolution();
   const std::ptrdiff_t sx = 1, sy = dims.x(), sz = static_cast<std::ptrdiff_t>(dims.x()) * dims.y();
   pose_steps_.assign(n, kUnreached);
-  access_pose_.assign(n, kUnreached);
   access_steps_.assign(n, kUnreached);
-  frontier_access_.clear();
+  frontier_steps_.clear();
   seeds_.clear();
   stats_ = ReachabilityStats{};
   stats_.frontiers = map.numFrontiers();
@@ -266,82 +265,95 @@ void FrontierReachability::search() {
   }
   stats_.poses = queue.size();
 
-  // Wave 2: from every reached pose at once, through known-free voxels, 26 neighbours, up to
-  // the access radius in Chebyshev steps. Poses are reached at step 0 from themselves.
+  // Wave 2: from every reached access pose at once, through known-free voxels, 26 neighbours,
+  // up to the access radius in Chebyshev steps; a voxel's steps are its breadth-first
+  // distance from the nearest such pose. Its sources are the reached poses with the full
+  // clearance (or flown through; without passages, every reached pose): a voxel of a narrow
+  // passage is crossed on the way, never a place to stop and look from. The wave runs on bit
+  // sets of the whole grid, one bit per voxel: the voxels reached after s steps are those
+  // after s − 1, dilated by the 3 × 3 × 3 cube (three one-voxel shifts per axis) and kept
+  // where known free. A step costs a few passes over n / 64 words, whatever the number of
+  // voxels it reaches.
   const auto max_steps = static_cast<std::uint32_t>(std::floor(config_.access_radius_m / r + 1e-9));
-  // Its sources are the reached poses with the full clearance (or flown through; without
-  // passages, every reached pose): a voxel of a narrow passage is crossed on the way, never
-  // a place to stop and look from. Only
-  // sources with a non-source neighbour can spread: the wave starts from those (same result,
-  // less work). A pose's face neighbour that is a pose is reached too, so a non-source
-  // neighbour is one that is not an access pose. Sources are marked in cls_ (bit 2).
-  std::vector<std::uint32_t> wave;
-  wave.reserve(queue.size() / 4 + 16);
+  max_steps_ = max_steps;
+  const std::size_t W = (n + 63) / 64;
+  prepareMasks();
+  reached_.assign(W, 0);
+  free_.assign(W, 0);
+  dil_a_.resize(W);
+  dil_b_.resize(W);
+  {
+    const Voxel* voxels = map.voxels().data();
+    for (std::size_t i = 0; i < n; ++i)
+      if (voxels[i].state == VoxelState::kFree) free_[i >> 6] |= std::uint64_t{1} << (i & 63);
+  }
   for (std::uint32_t p : queue) {
     if (cls_[p] != 2) continue;
-    access_pose_[p] = p;
     access_steps_[p] = 0;
     cls_[p] |= kSourceBit;
-    const Index3 c = map.indexOf(p);
-    bool border = false;
-    for (int a = 0; a < 3 && !border; ++a)
-      for (int sgn = -1; sgn <= 1 && !border; sgn += 2) {
-        const int nc = c[a] + sgn;
-        if (nc < 0 || nc >= dims[a]) continue;
-        const std::ptrdiff_t s = a == 0 ? sx : (a == 1 ? sy : sz);
-        border = (cls_[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(p) + sgn * s)] & 3) != 2;
+    reached_[p >> 6] |= std::uint64_t{1} << (p & 63);
+  }
+  // out |= (in shifted by k voxels: bit i − k to bit i) & mask (nullptr: no mask).
+  auto orShifted = [W](const std::uint64_t* in, std::uint64_t* out, std::ptrdiff_t k, const std::uint64_t* mask) {
+    const std::size_t m = static_cast<std::size_t>(k < 0 ? -k : k), q = m >> 6, rb = m & 63;
+    for (std::size_t w = 0; w < W; ++w) {
+      std::uint64_t v = 0;
+      if (k > 0) {
+        if (w >= q) v = in[w - q] << rb;
+        if (rb && w >= q + 1) v |= in[w - q - 1] >> (64 - rb);
+      } else {
+        if (w + q < W) v = in[w + q] >> rb;
+        if (rb && w + q + 1 < W) v |= in[w + q + 1] << (64 - rb);
       }
-    if (border) wave.push_back(p);
-  }
-  // A voxel reached at step s <= max_steps on the way to a frontier's neighbour lies within
-  // Chebyshev distance max_steps + 1 of the frontier, and so does every voxel before it on
-  // its way from the pose: the wave runs only there (the result is the same, the work is
-  // proportional to the space near frontiers, not to all the free space).
-  markNearFrontiers(static_cast<int>(std::min<std::uint32_t>(max_steps, 1u << 20)) + 1);
-  // The 26 neighbour offsets, for voxels off the grid faces (no bounds to check).
-  std::ptrdiff_t around[26];
-  {
-    int k = 0;
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          if (dx || dy || dz) around[k++] = dx * sx + dy * sy + dz * sz;
-  }
-  std::uint8_t* open = open_.data();
-  for (std::size_t h = 0; h < wave.size(); ++h) {
-    const std::uint32_t cur = wave[h];
-    const std::uint32_t step = access_steps_[cur] + 1;
-    if (step > max_steps) continue;
-    const std::uint32_t pose = access_pose_[cur];
-    auto enter = [&](std::size_t j) {
-      if (!open[j]) return;
-      open[j] = 0;
-      access_pose_[j] = pose;
-      access_steps_[j] = step;
-      wave.push_back(static_cast<std::uint32_t>(j));
-    };
-    const Index3 c = map.indexOf(cur);
-    if (c.x() > 0 && c.y() > 0 && c.z() > 0 && c.x() + 1 < dims.x() && c.y() + 1 < dims.y() && c.z() + 1 < dims.z()) {
-      for (std::ptrdiff_t o : around) enter(static_cast<std::size_t>(static_cast<std::ptrdiff_t>(cur) + o));
-      continue;
+      out[w] |= mask ? v & mask[w] : v;
     }
-    for (int dz = -1; dz <= 1; ++dz) {
-      if (c.z() + dz < 0 || c.z() + dz >= dims.z()) continue;
-      for (int dy = -1; dy <= 1; ++dy) {
-        if (c.y() + dy < 0 || c.y() + dy >= dims.y()) continue;
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (c.x() + dx < 0 || c.x() + dx >= dims.x()) continue;
-          enter(static_cast<std::size_t>(static_cast<std::ptrdiff_t>(cur) + dx * sx + dy * sy + dz * sz));
-        }
-      }
+  };
+  const std::ptrdiff_t X = dims.x(), XY = static_cast<std::ptrdiff_t>(dims.x()) * dims.y();
+  for (std::uint32_t step = 1; step <= max_steps; ++step) {
+    std::copy(reached_.begin(), reached_.end(), dil_a_.begin());
+    orShifted(reached_.data(), dil_a_.data(), 1, not_x_first_.data());
+    orShifted(reached_.data(), dil_a_.data(), -1, not_x_last_.data());
+    std::copy(dil_a_.begin(), dil_a_.end(), dil_b_.begin());
+    orShifted(dil_a_.data(), dil_b_.data(), X, not_y_first_.data());
+    orShifted(dil_a_.data(), dil_b_.data(), -X, not_y_last_.data());
+    std::copy(dil_b_.begin(), dil_b_.end(), dil_a_.begin());
+    orShifted(dil_b_.data(), dil_a_.data(), XY, nullptr);
+    orShifted(dil_b_.data(), dil_a_.data(), -XY, nullptr);
+    bool grew = false;
+    for (std::size_t w = 0; w < W; ++w) {
+      std::uint64_t fresh = dil_a_[w] & free_[w] & ~reached_[w];
+      if (!fresh) continue;
+      grew = true;
+      reached_[w] |= fresh;
+      for (; fresh; fresh &= fresh - 1) access_steps_[(w << 6) + static_cast<std::size_t>(__builtin_ctzll(fresh))] = step;
     }
+    if (!grew) break;
   }
-  // Every frontier's access pose, once: the queries that follow read this list.
+  // Every frontier's fewest access steps (of its face neighbours), once: the queries that
+  // follow read this list; access poses are found when asked for.
   for (std::size_t f : map.frontierIndices()) {
-    const std::uint32_t pose = accessPoseOf(f);
-    frontier_access_.emplace_back(f, pose);
-    if (pose != kUnreached) ++stats_.reachable_frontiers;
+    const std::uint32_t steps = frontierSteps(f);
+    frontier_steps_.emplace_back(f, steps);
+    if (steps != kUnreached) ++stats_.reachable_frontiers;
   }
+}
+
+void FrontierReachability::prepareMasks() {
+  const Index3 d = map_->dims();
+  if (mask_dims_ == d && !not_x_first_.empty()) return;
+  mask_dims_ = d;
+  const std::size_t n = map_->numVoxels(), W = (n + 63) / 64;
+  for (auto* m : {&not_x_first_, &not_x_last_, &not_y_first_, &not_y_last_}) m->assign(W, 0);
+  std::size_t i = 0;
+  for (int z = 0; z < d.z(); ++z)
+    for (int y = 0; y < d.y(); ++y)
+      for (int x = 0; x < d.x(); ++x, ++i) {
+        const std::uint64_t bit = std::uint64_t{1} << (i & 63);
+        if (x != 0) not_x_first_[i >> 6] |= bit;
+        if (x != d.x() - 1) not_x_last_[i >> 6] |= bit;
+        if (y != 0) not_y_first_[i >> 6] |= bit;
+        if (y != d.y() - 1) not_y_last_[i >> 6] |= bit;
+      }
 }
 
 void FrontierReachability::addTraversed(const OccupancyMap& map, const std::vector<Vec3>& track_W) {
@@ -377,90 +389,87 @@ void FrontierReachability::addTraversed(const OccupancyMap& map, const std::vect
   if (traversed_count_ != before) valid_ = false;
 }
 
-void FrontierReachability::markNearFrontiers(int radius) {
+std::uint32_t FrontierReachability::frontierSteps(std::size_t frontier) const {
+  const Index3 d = map_->dims();
+  const Index3 c = map_->indexOf(frontier);
+  const std::ptrdiff_t stride[3] = {1, d.x(), static_cast<std::ptrdiff_t>(d.x()) * d.y()};
+  std::uint32_t best = kUnreached;
+  for (int a = 0; a < 3; ++a)
+    for (int sgn = -1; sgn <= 1; sgn += 2) {
+      const int nc = c[a] + sgn;
+      if (nc < 0 || nc >= d[a]) continue;
+      best = std::min(best, access_steps_[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(frontier) + sgn * stride[a])]);
+    }
+  return best;
+}
+
+std::uint32_t FrontierReachability::sourceOf(std::size_t voxel) const {
+  // Down the steps one voxel at a time, to the neighbour one step lower that is nearest the
+  // vehicle (then the lowest index); the last step goes to the adjacent source with the
+  // lowest pose cost (then the lowest index). A few hundred operations, whatever the map.
   const OccupancyMap& map = *map_;
-  const std::size_t n = map.numVoxels();
   const Index3 d = map.dims();
-  const std::size_t dx = static_cast<std::size_t>(d.x()), dy = static_cast<std::size_t>(d.y()),
-                    dz = static_cast<std::size_t>(d.z());
-  open_.assign(n, 0);
-  scratch_.assign(n, 0);
-  // The Chebyshev ball is a cube: dilate along x, then y, then z. Along x (contiguous rows),
-  // each frontier voxel marks its run of 2·radius + 1 voxels (frontiers are sparse: most rows
-  // have none).
-  std::vector<std::size_t> frontiers = map.frontierIndices();
-  const std::size_t rad = static_cast<std::size_t>(radius);
-  for (std::size_t f : frontiers) {
-    const std::size_t x = f % dx, row = f - x;
-    const std::size_t lo = x >= rad ? x - rad : 0, hi = std::min(dx - 1, x + rad);
-    std::fill(scratch_.begin() + static_cast<std::ptrdiff_t>(row + lo), scratch_.begin() + static_cast<std::ptrdiff_t>(row + hi + 1),
-              std::uint8_t{1});
-  }
-  // Along y and z: a pass sweeps its lines forwards and backwards, keeping per line the last
-  // marked position; lines are processed a block of `inner` contiguous voxels at a time, so
-  // every sweep streams through memory.
-  auto pass = [&](const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst, std::size_t stride,
-                  std::size_t length, std::size_t inner, std::size_t outer, std::size_t outer_stride) {
-    last_.resize(inner);
-    std::int32_t* __restrict last = last_.data();  // distinct from the bytes: the loops vectorise
-    for (std::size_t o = 0; o < outer; ++o) {
-      const std::size_t base = o * outer_stride;
-      std::fill(last_.begin(), last_.end(), -radius - 1);
-      for (std::size_t k = 0; k < length; ++k) {
-        const std::uint8_t* __restrict in = src.data() + base + k * stride;
-        std::uint8_t* __restrict out = dst.data() + base + k * stride;
-        const auto kk = static_cast<std::int32_t>(k);
-        for (std::size_t i = 0; i < inner; ++i) {
-          last[i] = in[i] ? kk : last[i];
-          out[i] = kk - last[i] <= radius;
-        }
-      }
-      std::fill(last_.begin(), last_.end(), static_cast<std::int32_t>(length) + radius + 1);
-      for (std::size_t k = length; k-- > 0;) {
-        const std::uint8_t* __restrict in = src.data() + base + k * stride;
-        std::uint8_t* __restrict out = dst.data() + base + k * stride;
-        const auto kk = static_cast<std::int32_t>(k);
-        for (std::size_t i = 0; i < inner; ++i) {
-          last[i] = in[i] ? kk : last[i];
-          out[i] = static_cast<std::uint8_t>(out[i] | (last[i] - kk <= radius));
+  const std::ptrdiff_t sy = d.x(), sz = static_cast<std::ptrdiff_t>(d.x()) * d.y();
+  const Vec3 q = (start_W_ - map.origin_W()) / map.resolution() - Vec3::Constant(0.5);  // in voxel units
+  std::size_t v = voxel;
+  std::uint32_t s = access_steps_[v];
+  if (s == kUnreached) return kUnreached;
+  while (s > 0) {
+    const Index3 c = map.indexOf(v);
+    std::size_t best = v;
+    double best_key = std::numeric_limits<double>::infinity();
+    for (int dz = -1; dz <= 1; ++dz) {
+      if (c.z() + dz < 0 || c.z() + dz >= d.z()) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        if (c.y() + dy < 0 || c.y() + dy >= d.y()) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (c.x() + dx < 0 || c.x() + dx >= d.x()) continue;
+          const auto j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(v) + dx + dy * sy + dz * sz);
+          if (access_steps_[j] != s - 1) continue;
+          const double key = s == 1 ? static_cast<double>(pose_steps_[j])
+                                    : (Vec3(c.x() + dx, c.y() + dy, c.z() + dz) - q).squaredNorm();
+          if (key < best_key || (key == best_key && j < best)) {
+            best_key = key;
+            best = j;
+          }
         }
       }
     }
-  };
-  pass(scratch_, open_, dx, dy, dx, dz, dx * dy);
-  pass(open_, scratch_, dx * dy, dz, dx * dy, 1, 0);
-  // Open: near a frontier, known free, not a source of the wave.
-  const Voxel* voxels = map.voxels().data();
-  for (std::size_t i = 0; i < n; ++i)
-    open_[i] = scratch_[i] && !(cls_[i] & kSourceBit) && voxels[i].state == VoxelState::kFree;
+    if (best == v) return kUnreached;  // cannot happen on settled steps
+    v = best;
+    --s;
+  }
+  return static_cast<std::uint32_t>(v);
+}
+
+std::uint32_t FrontierReachability::accessPoseOf(std::size_t frontier) const {
+  // Of the face neighbours with the fewest access steps, the one whose source costs least.
+  const OccupancyMap& map = *map_;
+  const Index3 d = map.dims();
+  const Index3 c = map.indexOf(frontier);
+  const std::ptrdiff_t stride[3] = {1, d.x(), static_cast<std::ptrdiff_t>(d.x()) * d.y()};
+  const std::uint32_t fewest = frontierSteps(frontier);
+  if (fewest == kUnreached) return kUnreached;
+  std::uint32_t best = kUnreached;
+  for (int a = 0; a < 3; ++a)
+    for (int sgn = -1; sgn <= 1; sgn += 2) {
+      const int nc = c[a] + sgn;
+      if (nc < 0 || nc >= d[a]) continue;
+      const auto j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(frontier) + sgn * stride[a]);
+      if (access_steps_[j] != fewest) continue;
+      const std::uint32_t src = sourceOf(j);
+      if (src != kUnreached && (best == kUnreached || pose_steps_[src] < pose_steps_[best] ||
+                                (pose_steps_[src] == pose_steps_[best] && src < best)))
+        best = src;
+    }
+  return best;
 }
 
 std::uint32_t FrontierReachability::accessPose(std::size_t linear) const {
-  const auto it = std::lower_bound(frontier_access_.begin(), frontier_access_.end(), linear,
+  const auto it = std::lower_bound(frontier_steps_.begin(), frontier_steps_.end(), linear,
                                    [](const std::pair<std::size_t, std::uint32_t>& e, std::size_t v) { return e.first < v; });
-  return it != frontier_access_.end() && it->first == linear ? it->second : kUnreached;
-}
-
-std::uint32_t FrontierReachability::accessPoseOf(std::size_t linear) const {
-  // The neighbour the access wave reached first (fewest steps, then the lowest pose cost).
-  const OccupancyMap& map = *map_;
-  const Index3 c = map.indexOf(linear);
-  std::uint32_t best = kUnreached;
-  std::uint64_t best_key = std::numeric_limits<std::uint64_t>::max();
-  for (int a = 0; a < 3; ++a)
-    for (int sgn = -1; sgn <= 1; sgn += 2) {
-      Index3 nb = c;
-      nb[a] += sgn;
-      if (!map.contains(nb)) continue;
-      const std::size_t j = map.linearIndex(nb);
-      if (access_pose_[j] == kUnreached) continue;
-      const std::uint64_t key = (static_cast<std::uint64_t>(access_steps_[j]) << 32) | pose_steps_[access_pose_[j]];
-      if (key < best_key) {
-        best_key = key;
-        best = access_pose_[j];
-      }
-    }
-  return best;
+  if (it == frontier_steps_.end() || it->first != linear || it->second == kUnreached) return kUnreached;
+  return accessPoseOf(linear);
 }
 
 double FrontierReachability::poseCost_m(std::size_t linear) const {
@@ -477,16 +486,22 @@ double FrontierReachability::frontierCost_m(std::size_t linear) const {
 std::vector<std::size_t> FrontierReachability::reachableFrontiers() const {
   std::vector<std::size_t> out;
   if (!map_) return out;
-  for (const auto& [f, pose] : frontier_access_)
-    if (pose != kUnreached) out.push_back(f);
+  for (const auto& [f, steps] : frontier_steps_)
+    if (steps != kUnreached) out.push_back(f);
   return out;
 }
 
 std::vector<std::size_t> FrontierReachability::frontiersAccessedFrom(std::uint32_t pose) const {
   std::vector<std::size_t> out;
-  if (pose == kUnreached) return out;
-  for (const auto& [f, p] : frontier_access_)
-    if (p == pose) out.push_back(f);
+  if (!map_ || pose == kUnreached || pose >= pose_steps_.size()) return out;
+  // A frontier accessed from `pose` lies within Chebyshev distance max_steps + 1 of it.
+  const Index3 c = map_->indexOf(pose);
+  const int reach = static_cast<int>(std::min<std::uint32_t>(max_steps_, 1u << 20)) + 1;
+  for (const auto& [f, steps] : frontier_steps_) {
+    if (steps == kUnreached) continue;
+    if ((map_->indexOf(f) - c).cwiseAbs().maxCoeff() > reach) continue;
+    if (accessPoseOf(f) == pose) out.push_back(f);
+  }
   return out;
 }
 

@@ -12,20 +12,22 @@
 //     passage voxels, whose clearance is only passage_clearance_m, at kPassageStepCost steps
 //     each (a door mapped a voxel narrower than it is still joins two rooms; a wide way is
 //     preferred), but they are never access poses.
-//  2. Access: from every reached pose at once, through known-free voxels of any clearance,
-//     26-connected, up to the access radius (Chebyshev steps × resolution, so every voxel
-//     reached lies within √3 · access radius of its pose). A frontier — an unknown voxel with
-//     a free face neighbour (OccupancyMap) — is reachable when one of its face neighbours is
-//     a pose or was reached by this wave; its access pose is the pose that wave started from.
-//     The wave runs only within Chebyshev distance access radius + 1 voxel of a frontier,
-//     where every such path lies (the same result for work near frontiers only).
+//  2. Access: from every reached access pose at once, through known-free voxels of any
+//     clearance, 26-connected, up to the access radius (Chebyshev steps × resolution, so
+//     every voxel reached lies within √3 · access radius of its pose). A frontier — an
+//     unknown voxel with a free face neighbour (OccupancyMap) — is reachable when one of its
+//     face neighbours is a pose or was reached by this wave. The wave runs on bit sets of the
+//     whole grid (a step is the previous set dilated by the 3 × 3 × 3 cube and kept where
+//     free: a few passes over n / 64 words), and keeps each voxel's steps. A frontier's
+//     access pose is found when asked for: from its face neighbour with the fewest steps
+//     (the cheapest if several), down the steps towards the vehicle to a pose.
 //
 // Voxels the vehicle has flown through (addTraversed) are poses too while they stay known
 // free with at least traversed_clearance_m: a door the map shows a little narrower than the
 // clearance after the vehicle passed it (its jambs seen closer, a noisy surface voxel) does
 // not shut the vehicle in the room it entered.
 //
-// Wave 1 costs O(poses), wave 2 O(free voxels near frontiers); the result is cached and
+// Wave 1 costs O(poses), wave 2 O(n / 64) per step; the result is cached and
 // recomputed only when the map, the field, the vehicle's voxel, the flown voxels or the
 // settings change.
 #pragma once
@@ -108,7 +110,12 @@ class FrontierReachability {
   /// The frontier queries below refer to the frontiers of the map at the last update().
   /// True when frontier voxel `linear` is reachable (false for any other voxel).
   bool frontierReachable(std::size_t linear) const { return accessPose(linear) != kUnreached; }
-  /// The access pose of a reachable frontier voxel (kUnreached otherwise).
+  /// The access pose of a reachable frontier voxel (kUnreached otherwise): a reached pose
+  /// with the full clearance (or flown through) at the fewest access steps from one of the
+  /// frontier's face neighbours; of the neighbours with that many, the one whose pose has the
+  /// lowest cost; each step down goes to the voxel one step lower nearest the vehicle, the
+  /// last to the adjacent pose with the lowest cost (lowest indices on ties). A few hundred
+  /// operations per call; safe to call from several threads.
   std::uint32_t accessPose(std::size_t linear) const;
   /// Path cost bound to a reachable frontier: to its access pose, then to the frontier;
   /// +infinity when it is not reachable.
@@ -134,9 +141,10 @@ class FrontierReachability {
   bool isClearPose(std::size_t linear) const;    ///< keeps the collision radius from all obstacles
   double passageRadius() const;
   std::uint32_t accessPoseOf(std::size_t frontier) const;  ///< accessPose() of a known frontier voxel
+  std::uint32_t frontierSteps(std::size_t frontier) const; ///< fewest access steps of its face neighbours
+  std::uint32_t sourceOf(std::size_t voxel) const;         ///< a wave-2 source at the voxel's steps
+  void prepareMasks();                                       ///< the bit masks of the grid faces
   void search();
-  /// open_ = voxels within Chebyshev distance `radius` of a frontier voxel, known free.
-  void markNearFrontiers(int radius);
 
   FrontierReachabilityConfig config_;
   const OccupancyMap* map_ = nullptr;
@@ -156,17 +164,18 @@ class FrontierReachability {
   // wave 2 (a reached access pose).
   static constexpr std::uint8_t kSourceBit = 4;
   std::vector<std::uint8_t> cls_;
-  // Every frontier voxel of the map at the search (ascending) and its access pose.
-  std::vector<std::pair<std::size_t, std::uint32_t>> frontier_access_;
+  // Every frontier voxel of the map at the search (ascending) and its fewest access steps.
+  std::vector<std::pair<std::size_t, std::uint32_t>> frontier_steps_;
   std::uint32_t passage_step_cost_ = 1;  // of the last search (1: no passage voxels)
   std::vector<std::pair<std::size_t, double>> seeds_;
-  // Wave 2: per voxel, the pose the access wave reached it from, and its Chebyshev steps.
-  std::vector<std::uint32_t> access_pose_;
+  // Wave 2: per voxel, its Chebyshev steps from the nearest source (kUnreached: not reached
+  // within the access radius); bit sets of the grid (reached, known free, two for the
+  // dilation), and the masks of the voxels off each x and y face of the grid.
   std::vector<std::uint32_t> access_steps_;
-  // Wave 2's working set: 1 for a known-free voxel near a frontier the wave has not entered.
-  std::vector<std::uint8_t> open_;
-  std::vector<std::uint8_t> scratch_;  // dilation: the pass's output
-  std::vector<std::int32_t> last_;     // dilation: position of the last marked voxel per line
+  std::uint32_t max_steps_ = 0;
+  std::vector<std::uint64_t> reached_, free_, dil_a_, dil_b_;
+  std::vector<std::uint64_t> not_x_first_, not_x_last_, not_y_first_, not_y_last_;
+  Index3 mask_dims_ = Index3::Zero();
   // Flown voxels (1 per voxel of the grid of traversed_dims_), and how many.
   std::vector<std::uint8_t> traversed_;
   Index3 traversed_dims_ = Index3::Zero();

@@ -93,6 +93,7 @@ SplatPlannerConfig SplatPlannerConfig::fromParams(const PlannerParams& params) {
     else if (key == "max_global_waypoints") c.max_global_waypoints = parseCount(key, value);
     else if (key == "passage_clearance_m") c.passage_clearance_m = parseNumber(key, value);
     else if (key == "traversed_clearance_m") c.traversed_clearance_m = parseNumber(key, value);
+    else if (key == "rrt_reach_m") c.rrt_reach_m = parseNumber(key, value);
     else if (key == "threads") c.threads = static_cast<int>(std::min<std::size_t>(parseCount(key, value), 1000));
     else
       throw InvalidArgument("splat planner: unknown setting '" + key +
@@ -100,7 +101,8 @@ SplatPlannerConfig SplatPlannerConfig::fromParams(const PlannerParams& params) {
                             "n_uniform, rrt_budget_s, rrt_range_m, rrt_max_iterations, rrt_goal_elevation_max_rad, "
                             "panorama_step_deg, waypoint_panorama_step_deg, retry_budget_factor, rrt_start_recovery_m, "
                             "reachable_goals, global_paths, global_completion, access_radius_m, global_views, "
-                            "max_pose_visits, max_global_waypoints, threads, traversed_clearance_m, passage_clearance_m");
+                            "max_pose_visits, max_global_waypoints, threads, traversed_clearance_m, passage_clearance_m, "
+                            "rrt_reach_m");
   }
   c.validate();
   return c;
@@ -127,6 +129,7 @@ void SplatPlannerConfig::validate() const {
   requireInRange("splat planner", "passage_clearance_m", passage_clearance_m, 0.0, 10.0,
                  "m (0 = the collision radius less one voxel)");
   requireInRange("splat planner", "threads", static_cast<double>(threads), 1.0, 64.0, "");
+  requireInRange("splat planner", "rrt_reach_m", rrt_reach_m, 0.0, 1000.0, "m (0 = RRT* for every goal)");
 }
 
 SplatPlanner::SplatPlanner(const SplatPlannerConfig& config) : config_(config), scorer_(config.scorer) {
@@ -264,16 +267,23 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
     result.evaluations.assign(goals.goals.size(), GoalEvaluation{});
     std::vector<Candidate> candidates(goals.goals.size());
     parallelFor(goals.goals.size(), config_.threads, [&](std::size_t g) {
-      const PathResult pr = round_paths.plan(ctx.p_W, goals.goals[g].p_W, subSeed(ctx.seed, 2 * g + static_cast<std::size_t>(round)));
       Candidate& c = candidates[g];
       c.goal = g;
-      if (pr.found && !pr.waypoints_W.empty()) {
-        c.path = pr.waypoints_W;
-        c.exact = pr.exact;
-      }
+      const Index3 gv = map.voxelAt(goals.goals[g].p_W);
+      const std::uint32_t pose = config_.global_paths && map.contains(gv) ? reach_.accessPose(map.linearIndex(gv))
+                                                                           : FrontierReachability::kUnreached;
+      // A far reachable goal goes straight to its global path (rrt_reach_m).
+      const bool far = pose != FrontierReachability::kUnreached && config_.rrt_reach_m > 0.0 &&
+                       reach_.frontierCost_m(map.linearIndex(gv)) > config_.rrt_reach_m;
+      auto rrtStar = [&] {
+        const PathResult pr = round_paths.plan(ctx.p_W, goals.goals[g].p_W, subSeed(ctx.seed, 2 * g + static_cast<std::size_t>(round)));
+        if (pr.found && !pr.waypoints_W.empty()) {
+          c.path = pr.waypoints_W;
+          c.exact = pr.exact;
+        }
+      };
+      if (!far) rrtStar();
       if (config_.global_paths && !c.exact) {
-        const Index3 gv = map.voxelAt(goals.goals[g].p_W);
-        const std::uint32_t pose = map.contains(gv) ? reach_.accessPose(map.linearIndex(gv)) : FrontierReachability::kUnreached;
         if (pose != FrontierReachability::kUnreached) {
           std::vector<Vec3> gp = reach_.pathTo(pose, motionValid);
           if (gp.size() >= 2) {
@@ -284,6 +294,7 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
           }
         }
       }
+      if (far && c.path.empty()) rrtStar();  // no global path after all: RRT* as the thesis does
       if (!c.path.empty()) evaluate(c);
     });
     for (std::size_t g = 0; g < goals.goals.size(); ++g) {
@@ -297,14 +308,23 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   // time; a pose that sees nothing sets its frontiers aside.
   std::size_t views_checked = 0;
   if (!have_best && config_.global_completion) {
-    std::vector<std::pair<double, std::size_t>> by_cost;  // (cost, frontier)
-    for (std::size_t f : reach_.reachableFrontiers())
-      if (!setAside(f)) by_cost.emplace_back(reach_.frontierCost_m(f), f);
-    std::stable_sort(by_cost.begin(), by_cost.end());
+    struct ByCost {
+      double cost_m;
+      std::size_t frontier;
+      std::uint32_t pose;
+      bool operator<(const ByCost& o) const { return cost_m < o.cost_m || (cost_m == o.cost_m && frontier < o.frontier); }
+    };
+    std::vector<ByCost> by_cost;
+    for (std::size_t f : reach_.reachableFrontiers()) {
+      if (setAside(f)) continue;
+      const std::uint32_t pose = reach_.accessPose(f);
+      by_cost.push_back({reach_.poseCost_m(pose) + (map.voxelCenter_W(map.indexOf(f)) - map.voxelCenter_W(map.indexOf(pose))).norm(),
+                         f, pose});
+    }
+    std::sort(by_cost.begin(), by_cost.end());
     std::map<std::uint32_t, std::vector<std::size_t>> frontiers_of_pose;
     std::vector<std::uint32_t> poses;  // nearest first
-    for (const auto& [cost, f] : by_cost) {
-      const std::uint32_t pose = reach_.accessPose(f);
+    for (const auto& [cost, f, pose] : by_cost) {
       auto& list = frontiers_of_pose[pose];
       if (list.empty()) poses.push_back(pose);
       list.push_back(f);

@@ -36,6 +36,11 @@ struct SplatPlannerConfig {
   /// A reachable goal whose RRT* path is not exact flies the global path to its access pose
   /// instead; the second, longer RRT* round is then not needed and not run.
   bool global_paths = true;
+  /// With global paths, a goal whose global path is longer than this (its cost bound, m)
+  /// flies the global path without an RRT* query first: 5 ms of RRT* do not reach that far,
+  /// and 20 such queries are a third of an iteration in a large building. 0: RRT* for every
+  /// goal (the thesis). [0, 1000] m.
+  double rrt_reach_m = 10.0;
   /// Completion means no reachable frontier is left (not "no goal yields gain"): when no goal
   /// yields gain, the access poses of the nearest reachable frontiers are tried, and frontiers
   /// whose access pose sees no unknown volume are set aside as not observable.
@@ -69,8 +74,8 @@ struct SplatPlannerConfig {
   /// rrt_goal_elevation_max_rad, panorama_step_deg, waypoint_panorama_step_deg,
   /// retry_budget_factor, rrt_start_recovery_m, reachable_goals, global_paths,
   /// global_completion (true/false), access_radius_m, global_views, max_pose_visits,
-  /// max_global_waypoints, threads, traversed_clearance_m, passage_clearance_m. Throws InvalidArgument naming an unknown key
-  /// or a bad value.
+  /// max_global_waypoints, threads, traversed_clearance_m, passage_clearance_m, rrt_reach_m.
+  /// Throws InvalidArgument naming an unknown key or a bad value.
   static SplatPlannerConfig fromParams(const PlannerParams& params);
   void validate() const;
 };
