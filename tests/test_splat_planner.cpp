@@ -135,6 +135,33 @@ TEST(SplatPlanner, TheThreadCountDoesNotChangeThePlan) {
   EXPECT_THROW(SplatPlanner{bad}, InvalidArgument);
 }
 
+TEST(SplatPlanner, FarGoalsFlyTheirGlobalPathWithoutAnRrtStarQuery) {
+  // rrt_reach_m below every goal's global path: every path is a global one. 0 (RRT* for every
+  // goal, as in the thesis): RRT* reaches some goals itself.
+  const Snapshot s = mazeSnapshot();
+  SplatPlannerConfig skip = deterministicConfig(), every = deterministicConfig();
+  skip.rrt_reach_m = 0.01;
+  every.rrt_reach_m = 0.0;
+  std::size_t global_paths = 0, rrt_exact = 0;
+  for (std::uint64_t seed : {3u, 11u}) {
+    const PlanResult a = SplatPlanner(skip).plan(contextFor(s, seed));
+    ASSERT_EQ(a.status, PlanResult::Status::kPlanned);
+    for (const GoalEvaluation& e : a.evaluations) {
+      if (!e.path_found) continue;
+      EXPECT_TRUE(e.global) << "seed " << seed;
+      ++global_paths;
+    }
+    const PlanResult b = SplatPlanner(every).plan(contextFor(s, seed));
+    ASSERT_EQ(b.status, PlanResult::Status::kPlanned);
+    for (const GoalEvaluation& e : b.evaluations) rrt_exact += e.path_found && e.exact && !e.global;
+  }
+  EXPECT_GE(global_paths, 5u);
+  EXPECT_GT(rrt_exact, 0u);
+  registerBuiltinPlanners();
+  EXPECT_THROW(PlannerRegistry::instance().create("splat", {{"rrt_reach_m", "-1"}}), InvalidArgument);
+  EXPECT_NO_THROW(PlannerRegistry::instance().create("splat", {{"rrt_reach_m", "0"}}));
+}
+
 TEST(SplatPlanner, ReportsCompletionOnAFullyKnownMap) {
   MapConfig cfg;
   cfg.box_min_W = Vec3(-3, -3, 0);
