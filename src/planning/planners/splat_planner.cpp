@@ -318,6 +318,7 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
     for (std::size_t f : reach_.reachableFrontiers()) {
       if (setAside(f)) continue;
       const std::uint32_t pose = reach_.accessPose(f);
+      if (pose == FrontierReachability::kUnreached) continue;  // not on settled steps; never a pose to fly to
       by_cost.push_back({reach_.poseCost_m(pose) + (map.voxelCenter_W(map.indexOf(f)) - map.voxelCenter_W(map.indexOf(pose))).norm(),
                          f, pose});
     }
