@@ -509,9 +509,13 @@ void DepthIntegrator::Impl::projectionPass(const DepthImage& depth, const Mat3& 
       clipLinear(su_hi * a0.z() - a0.x(), su_hi * step_x.z() - step_x.x(), ilo, ihi);
       clipLinear(a0.y() - sv_lo * a0.z(), step_x.y() - sv_lo * step_x.z(), ilo, ihi);
       clipLinear(sv_hi * a0.z() - a0.y(), sv_hi * step_x.z() - step_x.y(), ilo, ihi);
-      // One voxel of slack either side; the exact test is done per voxel below.
-      const int i0 = std::max(0, static_cast<int>(std::ceil(ilo)) - 1);
-      const int i1 = std::min(hi.x() - lo.x(), static_cast<int>(std::floor(ihi)) + 1);
+      // One voxel of slack either side; the exact test is done per voxel below. A clip can
+      // leave ilo (never below 0) or ihi (never above the span) far out of int's range (a ray
+      // almost parallel to the row): they are clamped first, to values that give the same
+      // i0 and i1 (an empty row stays empty).
+      const double span = hi.x() - lo.x();
+      const int i0 = std::max(0, static_cast<int>(std::ceil(std::min(ilo, span + 2.0))) - 1);
+      const int i1 = std::min(hi.x() - lo.x(), static_cast<int>(std::floor(std::max(ihi, -3.0))) + 1);
       if (i0 > i1) continue;
       const float ax = static_cast<float>(a0.x()), ay = static_cast<float>(a0.y()), az = static_cast<float>(a0.z());
       const float sx = static_cast<float>(step_x.x()), sy = static_cast<float>(step_x.y()),
