@@ -21,13 +21,10 @@
 #include <string>
 #include <vector>
 
-#include "sim/sensors/depth_camera.hpp"
-#include "sim/world/box_scenes.hpp"
-#include "voxplore/core/depth_integrator.hpp"
+#include "maze_snapshot.hpp"
 #include "voxplore/core/distance_field.hpp"
 #include "voxplore/core/map_io.hpp"
 #include "voxplore/planning/frontier_reachability.hpp"
-#include "voxplore/recon/triangle_mesh.hpp"
 
 using namespace voxplore;
 using Clock = std::chrono::steady_clock;
@@ -119,18 +116,7 @@ int main(int argc, char** argv) {
   double radius = 0.48;
   try {
     if (argc == 1) {
-      const sim::BoxWorld maze = sim::mazeWorld(1);
-      const PinholeCamera cam(CameraConfig::flybo());
-      const sim::DepthCamera camera(maze.toMesh(), cam);
-      MapConfig cfg;
-      cfg.box_min_W = Vec3(-10.1, -10.1, 0.0);
-      cfg.box_max_W = Vec3(10.1, 10.1, 2.5);
-      cfg.resolution_m = 0.1;
-      owned = std::make_unique<OccupancyMap>(cfg);
-      DepthIntegrator integrator(cam);
-      const auto tour = sim::mazeTour(1, 0.8);
-      for (const Transform& T : tour) integrator.integrate(camera.render(T), T, *owned);
-      p_W = tour.back().translation();
+      owned = bench::mazeSnapshot(0.8, &p_W);
     } else {
       owned = std::make_unique<OccupancyMap>(loadMap(argv[1]));
       p_W = Vec3(std::atof(argv[2]), std::atof(argv[3]), std::atof(argv[4]));

@@ -11,14 +11,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
-#include "sim/world/box_scenes.hpp"
-#include "sim/sensors/depth_camera.hpp"
-#include "voxplore/recon/triangle_mesh.hpp"
-#include "voxplore/core/depth_integrator.hpp"
+#include "maze_snapshot.hpp"
 #include "voxplore/planning/min_snap_trajectory.hpp"
 #include "voxplore/planning/planners/splat_planner.hpp"
 
@@ -27,23 +25,15 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 double iterationMedian(double fraction, std::size_t* evaluated, double* explored) {
-  const sim::BoxWorld maze = sim::mazeWorld(1);
-  const PinholeCamera cam(CameraConfig::flybo());
-  const sim::DepthCamera camera(maze.toMesh(), cam);
-  MapConfig cfg;
-  cfg.box_min_W = Vec3(-10.1, -10.1, 0.0);
-  cfg.box_max_W = Vec3(10.1, 10.1, 2.5);
-  cfg.resolution_m = 0.1;
-  OccupancyMap map(cfg);
-  DepthIntegrator integrator(cam);
-  const auto tour = sim::mazeTour(1, fraction);
-  for (const Transform& T : tour) integrator.integrate(camera.render(T), T, map);
+  Vec3 p_W;
+  const std::unique_ptr<OccupancyMap> snapshot = bench::mazeSnapshot(fraction, &p_W);
+  const OccupancyMap& map = *snapshot;
   DistanceField edf(1.0);
   edf.computeFull(map);
   PlanningContext ctx;
   ctx.map = &map;
   ctx.distance_field = &edf;
-  ctx.p_W = tour.back().translation();
+  ctx.p_W = p_W;
   SplatPlanner planner;  // thesis settings: 20 goals, 5 ms RRT* per goal
   std::vector<double> ms;
   for (int rep = 0; rep < 5; ++rep) {

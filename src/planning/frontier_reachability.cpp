@@ -290,7 +290,6 @@ void FrontierReachability::search() {
   for (std::uint32_t p : queue) {
     if (cls_[p] != 2) continue;
     access_steps_[p] = 0;
-    cls_[p] |= kSourceBit;
     reached_[p >> 6] |= std::uint64_t{1} << (p & 63);
   }
   // out |= (in shifted by k voxels: bit i − k to bit i) & mask (nullptr: no mask).

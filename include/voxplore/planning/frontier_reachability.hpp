@@ -160,9 +160,7 @@ class FrontierReachability {
   // Wave 1: steps from the start per voxel (kUnreached: not a reached pose); the recovery
   // distance of each seed, per seed voxel.
   std::vector<std::uint32_t> pose_steps_;
-  // Per voxel: 0 not a pose, 1 a passage voxel, 2 an access pose; | kSourceBit: a source of
-  // wave 2 (a reached access pose).
-  static constexpr std::uint8_t kSourceBit = 4;
+  // Per voxel: 0 not a pose, 1 a passage voxel, 2 an access pose.
   std::vector<std::uint8_t> cls_;
   // Every frontier voxel of the map at the search (ascending) and its fewest access steps.
   std::vector<std::pair<std::size_t, std::uint32_t>> frontier_steps_;
