@@ -10,6 +10,7 @@ find_package(Threads REQUIRED)
 # analytic box worlds, scene checks.
 add_library(voxplore_sim_world
   world/box_world.cpp
+  world/cache_file.cpp
   world/box_scenes.cpp
   world/obj_loader.cpp
   world/scene.cpp

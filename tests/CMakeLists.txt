@@ -97,6 +97,21 @@ voxplore_cli_test(cli_unknown_planner fail "unknown planner 'nbvp'; known planne
 voxplore_cli_test(cli_negative_budget fail "--time-budget -5 is out of range; allowed: \\(0, 1e6\\]" ${sim_exe} --time-budget -5 --out ${cli_out}/x)
 voxplore_cli_test(cli_unwritable_out fail "cannot create the output folder '/proc/voxplore/run'.*pass a writable folder with --out" ${sim_exe} --out /proc/voxplore/run)
 voxplore_cli_test(cli_bad_config fail "no_such.yaml: cannot open the run config file" ${sim_exe} --config ${cli_out}/no_such.yaml --out ${cli_out}/x)
+voxplore_cli_test(cli_unknown_option fail "The following argument was not expected: --no-such-flag|no-such-flag" ${sim_exe} --no-such-flag)
+voxplore_cli_test(cli_report_without_runs fail "runs is required|runs: " ${sim_exe} report)
+# A scene box too large to map is refused before anything is allocated, naming the voxel
+# count, the bytes needed and the limit: the machine's memory, or an address-space limit.
+set(huge_scene ${CMAKE_CURRENT_SOURCE_DIR}/data/scenes/huge_box.yaml)
+voxplore_cli_test(cli_huge_box_refused fail "4500 x 4500 x 150 = 3037500000 voxels .29 bytes each in the run's grids.; the run needs about 88.4 GB; "
+                  ${sim_exe} --scene ${huge_scene} --out ${cli_out}/huge)
+voxplore_cli_test(cli_huge_box_refused_under_ulimit fail "3037500000 voxels.*the address-space limit .ulimit -v. of 6 GB"
+                  sh -c "ulimit -v 5859375 && exec \"$0\" --scene \"$1\" --out \"$2\"" ${sim_exe} ${huge_scene} ${cli_out}/huge)
+# Out of memory past the grid check (the ground truth of the MAZE under 500 MB) is an error
+# with a message and exit code 2, not an abort. A cache of its own, empty: a cached ground
+# truth would fit.
+voxplore_cli_test(cli_out_of_memory_is_an_error fail "error: out of memory"
+                  sh -c "rm -rf \"$2\" && ulimit -v 500000 && VOXPLORE_CACHE_DIR=\"$2\" exec \"$0\" --deterministic --time-budget 5 --quiet --no-plot --out \"$1\""
+                  ${sim_exe} ${cli_out}/oom ${CMAKE_CURRENT_BINARY_DIR}/cli_cache_oom)
 voxplore_cli_test(cli_list ok "scenes: maze, offices_a.*planners: splat" ${sim_exe} --list)
 set(VOXPLORE_CLI_FILES ${cli_out}/short/summary.json ${cli_out}/short/volume.csv ${cli_out}/short/iterations.csv
     ${cli_out}/short/trajectory.csv ${cli_out}/short/map.vxm ${cli_out}/short/occupied.ply ${cli_out}/short/volume.png)

@@ -7,11 +7,16 @@
 #include <functional>
 #include <random>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <utility>
 #include <vector>
 
+#include "voxplore/core/crc32.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/math.hpp"
+#include "voxplore/core/memory_budget.hpp"
+#include "voxplore/core/parallel.hpp"
 #include "voxplore/core/random.hpp"
 #include "voxplore/core/validation.hpp"
 #include "voxplore/core/voxel_ray_walk.hpp"
@@ -329,4 +334,70 @@ TEST(VoxelRayWalk, LinearIndicesInABox) {
   end = walk({-0.5, 0.5, 0.5}, {1, 0, 0}, 10.0, &idx, &t);
   EXPECT_TRUE(idx.empty());
   EXPECT_EQ(end.reason, VoxelWalkEnd::Reason::kStartOutside);
+}
+
+// --- checksums, workers, memory limits ----------------------------------------------------
+
+TEST(CoreCrc32, MatchesTheCheckValueAndContinues) {
+  EXPECT_EQ(crc32("123456789", 9), 0xCBF43926u);  // the CRC-32/ISO-HDLC check value
+  EXPECT_EQ(crc32("", 0), 0u);
+  EXPECT_EQ(crc32("56789", 5, crc32("1234", 4)), 0xCBF43926u);
+}
+
+TEST(CoreParallel, EveryWorkerRunsOnceWhateverThreadsTheOsRefuses) {
+  for (int refuse_after : {0, 1, 2, 100}) {
+    int started = 0;
+    const ThreadStarter start = [&](std::function<void()> body) {
+      if (started == refuse_after) throw std::system_error(std::make_error_code(std::errc::resource_unavailable_try_again));
+      ++started;
+      return std::thread(std::move(body));
+    };
+    std::vector<int> runs(5, 0);
+    runWorkers(5, [&](int w) { ++runs[static_cast<std::size_t>(w)]; }, start);
+    EXPECT_EQ(runs, std::vector<int>(5, 1)) << "refused after " << refuse_after;
+    EXPECT_EQ(started, std::min(refuse_after, 4));
+  }
+  // A worker's exception reaches the caller after every worker has finished.
+  std::vector<int> done(4, 0);
+  EXPECT_THROW(runWorkers(4,
+                          [&](int w) {
+                            done[static_cast<std::size_t>(w)] = 1;
+                            if (w == 2) throw InvalidArgument("worker 2");
+                          }),
+               InvalidArgument);
+  EXPECT_EQ(done, std::vector<int>(4, 1));
+  int single = 0;
+  runWorkers(1, [&](int w) { single += w + 1; });
+  runWorkers(0, [&](int) { single += 10; });
+  EXPECT_EQ(single, 1);
+}
+
+TEST(CoreMemoryBudget, TheTightestLimitWinsAndNamesItself) {
+  MemoryReadings r;
+  EXPECT_EQ(tightestMemoryLimit(r).bytes, kNoMemoryLimit);
+  EXPECT_EQ(tightestMemoryLimit(r).source, "no known limit");
+  r.available = 20'000'000'000;
+  EXPECT_EQ(tightestMemoryLimit(r).bytes, 20'000'000'000u);
+  EXPECT_EQ(tightestMemoryLimit(r).source, "the machine's available memory (MemAvailable)");
+  r.address_space_limit = 6'000'000'000;
+  r.mapped = 250'000'000;
+  const MemoryLimit as = tightestMemoryLimit(r);
+  EXPECT_EQ(as.bytes, 5'750'000'000u);
+  EXPECT_EQ(as.source, "the address-space limit (ulimit -v) of 6 GB, 250 MB of it in use,");
+  r.cgroup_max = 4'000'000'000;
+  r.cgroup_current = 1'000'000'000;
+  EXPECT_EQ(tightestMemoryLimit(r).bytes, 3'000'000'000u);
+  EXPECT_EQ(tightestMemoryLimit(r).source, "the cgroup memory limit (memory.max) of 4 GB, 1 GB of it in use,");
+  r.mapped = 7'000'000'000;  // more mapped than the limit: nothing left, not a wrapped number
+  EXPECT_EQ(tightestMemoryLimit(r).bytes, 0u);
+  EXPECT_EQ(formatBytes(3'037'500'000), "3.04 GB");
+  EXPECT_EQ(formatBytes(412'000'000), "412 MB");
+  // This process: whatever the limit, a request beyond it names what asked.
+  try {
+    requireMemory("a test grid", kNoMemoryLimit - 1);
+    if (memoryLimit().bytes < kNoMemoryLimit - 1) FAIL() << "no ResourceError";
+  } catch (const ResourceError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("a test grid needs about ", 0), 0u) << e.what();
+  }
+  EXPECT_NO_THROW(requireMemory("a small grid", 1000));
 }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "sim/world/box_world.hpp"
+#include "voxplore/core/crc32.hpp"
 #include "voxplore/core/depth_integrator.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/map_io.hpp"
@@ -138,4 +139,54 @@ TEST(MapIo, PlyExportWritesTheSelectedVoxels) {
   EXPECT_EQ(writeVoxelsPly(map, VoxelSelection::kFrontier, path), map.numFrontiers());
   EXPECT_EQ(writeVoxelsPly(map, VoxelSelection::kFree, path), map.numFree());
   std::remove(path.c_str());
+}
+
+TEST(MapIo, AHeaderCannotMakeTheReaderAllocateAGridTheFileDoesNotHold) {
+  // A valid header and checksum around 10 voxels, whose box and resolution say 1575³ voxels
+  // (3.9e9, within the map's limits: 31 GB). The grid is compared with the voxels present
+  // before it is allocated.
+  std::string f("VXPLRMAP", 8);
+  const auto put = [&f](const auto& v) { f.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  put(std::uint32_t{1});
+  for (int a = 0; a < 3; ++a) put(0.0);
+  for (int a = 0; a < 3; ++a) put(1575.0);
+  put(1.0);   // resolution_m
+  put(3.0);   // truncation_voxels
+  put(std::int32_t{1000});
+  put(std::uint8_t{1});
+  put(std::uint8_t{1});
+  put(std::int32_t{1});
+  put(std::int32_t{1});
+  put(std::int32_t{10});
+  put(std::uint64_t{10});
+  for (int i = 0; i < 10; ++i) {
+    put(0.5f);
+    put(std::uint16_t{1});
+  }
+  put(crc32(f.data(), f.size()));
+  EXPECT_NE(expectFormatError(f).find("grid does not match its box and resolution"), std::string::npos);
+}
+
+TEST(MapIo, GridsAreLimitedPerAxisAndInAll) {
+  MapConfig c;
+  c.box_min_W = Vec3(0, 0, 0);
+  c.box_max_W = Vec3(1639, 1, 1);  // 16390 voxels along x at 0.1 m
+  c.resolution_m = 0.1;
+  try {
+    c.validate();
+    FAIL() << "a grid of 16390 voxels along x was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 16384 voxels per axis (axis 0 has 16390)"), std::string::npos)
+        << e.what();
+  }
+  c.box_max_W = Vec3(1638.4, 1, 1);
+  EXPECT_NO_THROW(c.validate());
+  c.box_max_W = Vec3(1600, 1600, 160);  // 16000 × 16000 × 1600 voxels
+  try {
+    c.validate();
+    FAIL() << "4.1e11 voxels were accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 4e9 voxels for the box (it gives 4.096e+11)"), std::string::npos)
+        << e.what();
+  }
 }

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "sim/eval/observable_volume.hpp"
+#include "sim/world/cache_file.hpp"
 #include "sim/world/box_world.hpp"
 #include "sim/world/scene.hpp"
 #include "sim/world/scene_checks.hpp"
@@ -372,21 +373,36 @@ TEST(ObservableVolume, TheCacheReplaysAndBadFilesAreRecomputed) {
   for (const auto& e : fs::directory_iterator(cache)) files += e.path().extension() == ".bin";
   EXPECT_EQ(files, 2u);
 
-  // Garbage, a truncated file, a header claiming 2^40 runs, a pose that is not observable,
-  // trailing bytes: each is ignored, recomputed and rewritten.
-  std::string huge_runs = good.substr(0, 20);
+  // The file is the envelope of sim/world/cache_file.hpp around the payload.
+  const char kMagic[8] = {'V', 'X', 'P', 'L', 'O', 'B', 'S', 'V'};
+  const std::uint32_t kFormat = 3;
+  std::vector<unsigned char> payload;
+  ASSERT_TRUE(decodeCacheFile(reinterpret_cast<const unsigned char*>(good.data()), good.size(), kMagic, kFormat,
+                              good.size(), &payload));
+  const std::string p(payload.begin(), payload.end());
+  const auto wrap = [&](const std::string& body, std::uint32_t version = 3) {
+    const std::vector<unsigned char> f =
+        encodeCacheFile(kMagic, version, std::vector<unsigned char>(body.begin(), body.end()));
+    return std::string(f.begin(), f.end());
+  };
+  ASSERT_EQ(wrap(p), good);
+
+  // Payloads in a valid envelope: a run count of 2^40 with no lengths after it (rejected on
+  // the bytes left, before anything is allocated), a pose that is not observable, trailing
+  // bytes.
+  std::string huge_runs = p.substr(0, 12);
   const std::uint64_t runs = std::uint64_t{1} << 40;
   huge_runs.append(reinterpret_cast<const char*>(&runs), sizeof runs);
   // The first mask's runs, then the pose mask's first run shortened by one: a pose appears
   // just before the first observable voxel.
-  std::string stray_pose = good;
+  std::string stray_pose;
   {
     std::uint64_t mask_runs = 0;
-    std::memcpy(&mask_runs, good.data() + 20, sizeof mask_runs);
-    const std::size_t poses_at = 20 + 8 + 4 * mask_runs;
+    std::memcpy(&mask_runs, p.data() + 12, sizeof mask_runs);
+    const std::size_t poses_at = 12 + 8 + 4 * mask_runs;
     std::uint32_t first_mask_zeros = 0, first_pose_zeros = 0;
-    std::memcpy(&first_mask_zeros, good.data() + 28, 4);
-    std::memcpy(&first_pose_zeros, good.data() + poses_at + 8, 4);
+    std::memcpy(&first_mask_zeros, p.data() + 20, 4);
+    std::memcpy(&first_pose_zeros, p.data() + poses_at + 8, 4);
     ASSERT_GT(first_pose_zeros, first_mask_zeros);
     std::uint32_t shorter = first_mask_zeros - 1;
     std::uint32_t one = 1, rest = first_pose_zeros - first_mask_zeros;
@@ -394,17 +410,46 @@ TEST(ObservableVolume, TheCacheReplaysAndBadFilesAreRecomputed) {
     // total length stays, the run count grows by two.
     std::string pose_runs;
     std::uint64_t pose_count_runs = 0;
-    std::memcpy(&pose_count_runs, good.data() + poses_at, 8);
+    std::memcpy(&pose_count_runs, p.data() + poses_at, 8);
     pose_count_runs += 2;
     pose_runs.append(reinterpret_cast<const char*>(&pose_count_runs), 8);
     pose_runs.append(reinterpret_cast<const char*>(&shorter), 4);
     pose_runs.append(reinterpret_cast<const char*>(&one), 4);
     pose_runs.append(reinterpret_cast<const char*>(&rest), 4);
-    pose_runs.append(good.substr(poses_at + 12));
-    stray_pose = good.substr(0, poses_at) + pose_runs;
+    pose_runs.append(p.substr(poses_at + 12));
+    stray_pose = p.substr(0, poses_at) + pose_runs;
   }
-  for (const std::string& bad : {std::string("garbage"), good.substr(0, good.size() / 2), huge_runs, stray_pose,
-                                 good + "x"}) {
+  // The parser alone says no to each, without the envelope's help.
+  for (const std::string& bad : {huge_runs, stray_pose, p + "x", p.substr(0, p.size() - 4)}) {
+    ObservableVolume v;
+    EXPECT_FALSE(parseObservableCachePayload(reinterpret_cast<const unsigned char*>(bad.data()), bad.size(), a.dims, &v))
+        << bad.size();
+  }
+  // The first 0-run one longer and the next 1-run one shorter: the runs still add up to the
+  // grid and the parser accepts it (one voxel less observable); only the checksum, left as
+  // it was, tells the file is not what was written.
+  std::string flipped = good;
+  {
+    std::string traded = p;
+    std::uint32_t r0 = 0, r1 = 0;
+    std::memcpy(&r0, traded.data() + 20, 4);
+    std::memcpy(&r1, traded.data() + 24, 4);
+    ASSERT_GT(r1, 1u);
+    ++r0;
+    --r1;
+    std::memcpy(&traded[20], &r0, 4);
+    std::memcpy(&traded[24], &r1, 4);
+    ObservableVolume v;
+    ASSERT_TRUE(parseObservableCachePayload(reinterpret_cast<const unsigned char*>(traded.data()), traded.size(),
+                                            a.dims, &v));
+    flipped.replace(20, traded.size(), traded);
+  }
+  std::string other_version = wrap(p, 2);
+
+  // Garbage, a truncated file, a flipped bit, another format version, the bad payloads,
+  // trailing bytes after the checksum: each is ignored, recomputed and rewritten.
+  for (const std::string& bad : {std::string("garbage"), good.substr(0, good.size() / 2), flipped, other_version,
+                                 wrap(huge_runs), wrap(stray_pose), wrap(p + "x"), good + "x"}) {
     {
       std::ofstream f(file, std::ios::binary | std::ios::trunc);
       f << bad;

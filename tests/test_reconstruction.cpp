@@ -2,11 +2,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
 #include <random>
 #include <vector>
 
-#include "sim/world/box_world.hpp"
+#include "sim/eval/ground_truth.hpp"
 #include "sim/eval/recon_metrics.hpp"
+#include "sim/world/box_world.hpp"
 #include "voxplore/recon/reconstruction_tsdf.hpp"
 #include "sim/sensors/sensor_noise.hpp"
 #include "voxplore/core/error.hpp"
@@ -185,4 +191,80 @@ TEST(Reconstruction, BadInputIsRefused) {
   junk.at(5, 5) = -1.0f;
   tsdf.integrate(junk, cam, Transform::Identity());
   EXPECT_EQ(tsdf.numBlocks(), 0u);
+}
+
+// --- ground-truth cache ---------------------------------------------------------------------
+
+TEST(GroundTruthCache, ReplaysAndEveryDamagedFileIsRecomputed) {
+  namespace fs = std::filesystem;
+  Scene scene;
+  scene.name = "gt_room";
+  const BoxWorld world(Aabb{Vec3(0, 0, 0), Vec3(4, 3, 2)});
+  scene.box = world.room();
+  scene.start.p_W = Vec3(2, 1.5, 1);
+  const TriangleMesh mesh = world.toMesh();
+  GroundTruthConfig cfg;
+  cfg.viewpoints_per_batch = 4;
+  cfg.max_batches = 2;
+  const fs::path cache = fs::temp_directory_path() / "voxplore_test_gt_cache";
+  fs::remove_all(cache);
+  const GroundTruth a = computeGroundTruth(scene, mesh, scene.cameraConfig(), cfg, cache.string());
+  const GroundTruth b = computeGroundTruth(scene, mesh, scene.cameraConfig(), cfg, cache.string());
+  ASSERT_FALSE(a.from_cache);
+  ASSERT_TRUE(b.from_cache);
+  ASSERT_GT(a.points.size(), 1000u);
+  ASSERT_EQ(a.points.size(), b.points.size());
+  for (std::size_t i = 0; i < a.points.size(); ++i) ASSERT_EQ(a.points[i].cast<float>(), b.points[i].cast<float>());
+  EXPECT_EQ(a.viewpoints, b.viewpoints);
+  EXPECT_EQ(a.cells_1cm, b.cells_1cm);
+
+  fs::path file;
+  for (const auto& e : fs::directory_iterator(cache)) file = e.path();
+  std::string good;
+  {
+    std::ifstream f(file, std::ios::binary);
+    good.assign((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  }
+  // Envelope (20 bytes), then n, viewpoints, cells (uint64), fraction (double), saturated
+  // (uint8), then the coordinates.
+  const std::size_t coords_at = 20 + 33;
+  std::string moved = good;  // the first point's x one float step further: still a valid file but for the checksum
+  {
+    float x = 0.0f;
+    std::memcpy(&x, moved.data() + coords_at, 4);
+    x = std::nextafter(x, 100.0f);
+    std::memcpy(&moved[coords_at], &x, 4);
+  }
+  for (const std::string& bad : {std::string("garbage"), good.substr(0, good.size() - 1), moved, good + "x"}) {
+    {
+      std::ofstream f(file, std::ios::binary | std::ios::trunc);
+      f << bad;
+    }
+    const GroundTruth r = computeGroundTruth(scene, mesh, scene.cameraConfig(), cfg, cache.string());
+    EXPECT_FALSE(r.from_cache) << bad.size();
+    ASSERT_EQ(r.points.size(), a.points.size());
+    EXPECT_EQ(r.points[0].cast<float>(), a.points[0].cast<float>());
+    EXPECT_TRUE(computeGroundTruth(scene, mesh, scene.cameraConfig(), cfg, cache.string()).from_cache);
+  }
+  fs::remove_all(cache);
+
+  // The payload parser: a header announcing 2^32 points over no coordinates, a count one
+  // above the bytes, a NaN coordinate, a saturated flag of 2 are refused before allocating.
+  const std::string p = good.substr(20, good.size() - 24);
+  GroundTruth g;
+  ASSERT_TRUE(parseGroundTruthCachePayload(reinterpret_cast<const unsigned char*>(p.data()), p.size(), &g));
+  EXPECT_EQ(g.points.size(), a.points.size());
+  const auto withU64 = [&](std::size_t at, std::uint64_t v) {
+    std::string q = p;
+    std::memcpy(&q[at], &v, 8);
+    return q;
+  };
+  std::string nan_coord = p, saturated2 = p;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(&nan_coord[33 + 4], &nan, 4);
+  saturated2[32] = 2;
+  for (const std::string& bad : {withU64(0, std::uint64_t{1} << 32).substr(0, 33), withU64(0, a.points.size() + 1),
+                                 nan_coord, saturated2, p.substr(0, 20)})
+    EXPECT_FALSE(parseGroundTruthCachePayload(reinterpret_cast<const unsigned char*>(bad.data()), bad.size(), &g))
+        << bad.size();
 }

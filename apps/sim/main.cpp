@@ -126,7 +126,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> report_runs;
   report->add_option("--out", report_out, "report folder (created if missing)")->capture_default_str();
   report->add_option("runs", report_runs, "voxplore-sim output folders")->required()->check(CLI::ExistingDirectory);
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; every command-line error exits 2 like every other error.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
 
   if (report->parsed()) {
     try {
@@ -143,7 +148,10 @@ int main(int argc, char** argv) {
                   "## Reconstruction: F-score at 4 cm and RMSE (thesis Table 4.2)\n\n%s\nreport in %s\n",
                   records.size(), tables.completeness_md.c_str(), tables.reconstruction_md.c_str(), report_out.c_str());
       return 0;
-    } catch (const Error& e) {
+    } catch (const std::bad_alloc&) {
+      std::fprintf(stderr, "error: out of memory while building the report\n");
+      return 2;
+    } catch (const std::exception& e) {
       std::fprintf(stderr, "error: %s\n", e.what());
       return 2;
     }
@@ -192,6 +200,7 @@ int main(int argc, char** argv) {
       return 2;
     }
 
+    sim::checkRunMemory(scene, mesh);  // before any grid is allocated
     const sim::ObservableVolume obs = sim::computeObservableVolume(
         scene, mesh, scene.resolution_m,
         sim::ObservabilityModel::of(scene, scene.collision_radius_m + cfg.planning_margin_voxels * scene.resolution_m +
@@ -238,8 +247,11 @@ int main(int argc, char** argv) {
       std::printf("wall time %.1f s, real-time factor %.2f\n", r.wall_time_s, r.real_time_factor);
     std::printf("outputs in %s\n", out_dir.c_str());
     return r.collisions > 0 ? 3 : 0;
-  } catch (const Error& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+  } catch (const std::bad_alloc&) {
+    // Grids are checked against the memory limit before they are allocated (checkRunMemory);
+    // what is left is the surface-dependent part (reconstruction, ground truth) or the OS.
+    std::fprintf(stderr, "error: out of memory (a reconstruction or ground truth too large for the memory limit? "
+                         "try --no-reconstruction)\n");
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

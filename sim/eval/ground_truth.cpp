@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "sim/sensors/depth_camera.hpp"
+#include "sim/world/cache_file.hpp"
 #include "sim/world/cache_key.hpp"
 #include "sim/world/scene_checks.hpp"
 #include "voxplore/core/error.hpp"
@@ -20,59 +21,59 @@ namespace voxplore::sim {
 namespace {
 
 
-constexpr char kMagic[8] = {'V', 'X', 'P', 'L', 'G', 'T', 'P', '1'};
+// Cache payload (in the envelope of sim/world/cache_file.hpp): point count n (uint64),
+// viewpoints (uint64), 1 cm cells (uint64), last batch's new fraction (double), saturated
+// (uint8), then n × 3 float coordinates (world metres).
+constexpr char kMagic[8] = {'V', 'X', 'P', 'L', 'G', 'T', 'P', 'T'};
+constexpr std::uint32_t kFormat = 2;
+constexpr std::uint64_t kMaxPoints = 1ull << 28;  // 3.2 GB of coordinates
+constexpr std::uint64_t kFixedBytes = 8 + 8 + 8 + 8 + 1;
 
 bool readCache(const std::string& path, GroundTruth* gt) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  char magic[8];
-  std::uint64_t n = 0, viewpoints = 0, cells = 0;
-  double frac = 0.0;
-  std::uint8_t saturated = 0;
-  in.read(magic, 8);
-  in.read(reinterpret_cast<char*>(&n), sizeof n);
-  in.read(reinterpret_cast<char*>(&viewpoints), sizeof viewpoints);
-  in.read(reinterpret_cast<char*>(&cells), sizeof cells);
-  in.read(reinterpret_cast<char*>(&frac), sizeof frac);
-  in.read(reinterpret_cast<char*>(&saturated), 1);
-  if (!in || std::memcmp(magic, kMagic, 8) != 0 || n > (1ull << 32)) return false;
-  std::vector<float> xyz(3 * n);
-  in.read(reinterpret_cast<char*>(xyz.data()), static_cast<std::streamsize>(xyz.size() * sizeof(float)));
-  if (!in || in.peek() != std::char_traits<char>::eof()) return false;
-  gt->points.resize(n);
-  for (std::size_t i = 0; i < n; ++i) gt->points[i] = Vec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
-  gt->viewpoints = viewpoints;
-  gt->cells_1cm = cells;
-  gt->last_batch_new_fraction = frac;
-  gt->saturated = saturated != 0;
-  return true;
+  std::vector<unsigned char> payload;
+  if (!readCacheFile(path, kMagic, kFormat, kFixedBytes + 12 * kMaxPoints, &payload)) return false;
+  return parseGroundTruthCachePayload(payload.data(), payload.size(), gt);
 }
 
 void writeCache(const std::string& dir, const std::string& path, const GroundTruth& gt) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    const std::uint64_t n = gt.points.size(), viewpoints = gt.viewpoints, cells = gt.cells_1cm;
-    const std::uint8_t saturated = gt.saturated ? 1 : 0;
-    out.write(kMagic, 8);
-    out.write(reinterpret_cast<const char*>(&n), sizeof n);
-    out.write(reinterpret_cast<const char*>(&viewpoints), sizeof viewpoints);
-    out.write(reinterpret_cast<const char*>(&cells), sizeof cells);
-    out.write(reinterpret_cast<const char*>(&gt.last_batch_new_fraction), sizeof gt.last_batch_new_fraction);
-    out.write(reinterpret_cast<const char*>(&saturated), 1);
-    std::vector<float> xyz;
-    xyz.reserve(3 * n);
-    for (const Vec3& p : gt.points)
-      for (int a = 0; a < 3; ++a) xyz.push_back(static_cast<float>(p[a]));
-    out.write(reinterpret_cast<const char*>(xyz.data()), static_cast<std::streamsize>(xyz.size() * sizeof(float)));
-    if (!out) return;
-  }
-  std::filesystem::rename(tmp, path, ec);
+  PayloadWriter w;
+  w.bytes.reserve(kFixedBytes + 12 * gt.points.size());
+  w.put(static_cast<std::uint64_t>(gt.points.size()));
+  w.put(static_cast<std::uint64_t>(gt.viewpoints));
+  w.put(static_cast<std::uint64_t>(gt.cells_1cm));
+  w.put(gt.last_batch_new_fraction);
+  w.put(static_cast<std::uint8_t>(gt.saturated ? 1 : 0));
+  for (const Vec3& p : gt.points)
+    for (int a = 0; a < 3; ++a) w.put(static_cast<float>(p[a]));
+  writeCacheFile(dir, path, kMagic, kFormat, w.bytes);
 }
 
 }  // namespace
+
+bool parseGroundTruthCachePayload(const unsigned char* data, std::size_t size, GroundTruth* gt) {
+  PayloadReader in(data, size);
+  std::uint64_t n = 0, viewpoints = 0, cells = 0;
+  double frac = 0.0;
+  std::uint8_t saturated = 0;
+  if (!in.get(&n) || !in.get(&viewpoints) || !in.get(&cells) || !in.get(&frac) || !in.get(&saturated)) return false;
+  // The count is checked against the bytes present before anything is allocated.
+  if (n > kMaxPoints || in.remaining() != 12 * n || saturated > 1 || !(frac >= 0.0 && frac <= 1.0)) return false;
+  GroundTruth out;
+  out.points.resize(static_cast<std::size_t>(n));
+  for (Vec3& p : out.points)
+    for (int a = 0; a < 3; ++a) {
+      float c = 0.0f;
+      in.get(&c);
+      if (!std::isfinite(c)) return false;
+      p[a] = c;
+    }
+  out.viewpoints = static_cast<std::size_t>(viewpoints);
+  out.cells_1cm = static_cast<std::size_t>(cells);
+  out.last_batch_new_fraction = frac;
+  out.saturated = saturated != 0;
+  *gt = std::move(out);
+  return true;
+}
 
 void GroundTruthConfig::validate() const {
   requireInRange("ground_truth", "cell_m", cell_m, 1e-3, 0.5);

@@ -42,6 +42,11 @@ struct GroundTruth {
 /// Computes the ground truth of `scene` seen by `camera` (noise free), or reads it from
 /// `cache_dir` (empty: no cache), keyed by a hash of the mesh, box, start, camera and config.
 /// A corrupt cache file is recomputed. Throws InvalidArgument if no viewpoint is reachable.
+/// Decodes the payload of a ground-truth cache file: false for a truncated or oversized
+/// payload, a point count that does not match the bytes, or a non-finite coordinate. Exposed
+/// for the fuzzing harness and the tests.
+bool parseGroundTruthCachePayload(const unsigned char* data, std::size_t size, GroundTruth* gt);
+
 GroundTruth computeGroundTruth(const Scene& scene, const TriangleMesh& mesh, const CameraConfig& camera,
                                const GroundTruthConfig& config = {}, const std::string& cache_dir = "");
 

@@ -40,10 +40,12 @@
 #include <fstream>
 #include <limits>
 
+#include "sim/world/cache_file.hpp"
 #include "sim/world/cache_key.hpp"
 #include "sim/world/scene_checks.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/grid_geometry.hpp"
+#include "voxplore/core/memory_budget.hpp"
 #include "voxplore/core/validation.hpp"
 #include "voxplore/core/voxel_ray_walk.hpp"
 
@@ -82,29 +84,33 @@ std::size_t numVoxels(const Dims& n) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Cache file: magic, dims (3 × int32), then the observable mask and the pose mask, each as
-// the number of runs (uint64) and the run lengths (uint32) alternating 0-runs and 1-runs,
-// starting with 0s. Volumes are recomputed from the masks on reading.
+// Cache payload (in the envelope of sim/world/cache_file.hpp): dims (3 × int32), then the
+// observable mask and the pose mask, each as the number of runs (uint64) and the run lengths
+// (uint32) alternating 0-runs and 1-runs, starting with 0s. Volumes are recomputed from the
+// masks on reading.
 
-constexpr char kObservableMagic[8] = {'V', 'X', 'P', 'L', 'O', 'B', 'S', '2'};
+constexpr char kObservableMagic[8] = {'V', 'X', 'P', 'L', 'O', 'B', 'S', 'V'};
+constexpr std::uint32_t kObservableFormat = 3;
 
-bool readRuns(std::ifstream& in, std::size_t total, std::vector<std::uint8_t>* mask) {
+/// Largest payload for a grid of `total` voxels: two masks of at most total + 1 runs.
+std::uint64_t maxObservablePayload(std::size_t total) { return 12 + 2 * (8 + 4 * (static_cast<std::uint64_t>(total) + 1)); }
+
+bool readRuns(PayloadReader* in, std::size_t total, std::vector<std::uint8_t>* mask) {
   std::uint64_t runs = 0;
-  in.read(reinterpret_cast<char*>(&runs), sizeof runs);
-  if (!in || runs > total + 1) return false;
-  std::vector<std::uint32_t> len(static_cast<std::size_t>(runs));
-  in.read(reinterpret_cast<char*>(len.data()), static_cast<std::streamsize>(len.size() * sizeof(std::uint32_t)));
-  if (!in) return false;
+  // The run count is checked against the bytes left before the lengths are read.
+  if (!in->get(&runs) || runs > total + 1 || runs > in->remaining() / 4) return false;
   mask->clear();
   mask->reserve(total);
-  for (std::size_t r = 0; r < len.size(); ++r) {
-    if (len[r] > total - mask->size()) return false;
-    mask->insert(mask->end(), len[r], static_cast<std::uint8_t>(r & 1));
+  for (std::uint64_t r = 0; r < runs; ++r) {
+    std::uint32_t len = 0;
+    in->get(&len);
+    if (len > total - mask->size()) return false;
+    mask->insert(mask->end(), len, static_cast<std::uint8_t>(r & 1));
   }
   return mask->size() == total;
 }
 
-void writeRuns(std::ofstream& out, const std::vector<std::uint8_t>& mask) {
+void writeRuns(PayloadWriter* out, const std::vector<std::uint8_t>& mask) {
   std::vector<std::uint32_t> len;
   std::uint8_t cur = 0;
   std::uint32_t run = 0;
@@ -117,47 +123,23 @@ void writeRuns(std::ofstream& out, const std::vector<std::uint8_t>& mask) {
     ++run;
   }
   len.push_back(run);
-  const std::uint64_t runs = len.size();
-  out.write(reinterpret_cast<const char*>(&runs), sizeof runs);
-  out.write(reinterpret_cast<const char*>(len.data()), static_cast<std::streamsize>(len.size() * sizeof(std::uint32_t)));
+  out->put(static_cast<std::uint64_t>(len.size()));
+  out->putBytes(len.data(), len.size() * sizeof(std::uint32_t));
 }
 
-/// Reads the masks; false for a missing, truncated or inconsistent file, or another grid.
 bool readObservableCache(const std::string& path, const Dims& expected_dims, ObservableVolume* v) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  char magic[8];
-  std::int32_t dims[3];
-  in.read(magic, 8);
-  in.read(reinterpret_cast<char*>(dims), sizeof dims);
-  if (!in || std::memcmp(magic, kObservableMagic, 8) != 0) return false;
-  if (dims[0] != expected_dims[0] || dims[1] != expected_dims[1] || dims[2] != expected_dims[2]) return false;
-  const std::size_t total = numVoxels(expected_dims);
-  std::vector<std::uint8_t> mask, poses;
-  if (!readRuns(in, total, &mask) || !readRuns(in, total, &poses)) return false;
-  if (in.peek() != std::char_traits<char>::eof()) return false;  // trailing bytes: not ours
-  for (std::size_t i = 0; i < total; ++i)
-    if (poses[i] > mask[i]) return false;  // every pose is observable
-  v->dims = expected_dims;
-  v->mask = std::move(mask);
-  v->poses = std::move(poses);
-  return true;
+  std::vector<unsigned char> payload;
+  if (!readCacheFile(path, kObservableMagic, kObservableFormat, maxObservablePayload(numVoxels(expected_dims)), &payload))
+    return false;
+  return parseObservableCachePayload(payload.data(), payload.size(), expected_dims, v);
 }
 
 void writeObservableCache(const std::string& cache_dir, const std::string& path, const ObservableVolume& v) {
-  std::error_code ec;
-  std::filesystem::create_directories(cache_dir, ec);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    const std::int32_t dims[3] = {v.dims[0], v.dims[1], v.dims[2]};
-    out.write(kObservableMagic, 8);
-    out.write(reinterpret_cast<const char*>(dims), sizeof dims);
-    writeRuns(out, v.mask);
-    writeRuns(out, v.poses);
-    if (!out) return;
-  }
-  std::filesystem::rename(tmp, path, ec);  // atomic: a concurrent run reads all or nothing
+  PayloadWriter w;
+  for (int a = 0; a < 3; ++a) w.put(static_cast<std::int32_t>(v.dims[static_cast<std::size_t>(a)]));
+  writeRuns(&w, v.mask);
+  writeRuns(&w, v.poses);
+  writeCacheFile(cache_dir, path, kObservableMagic, kObservableFormat, w.bytes);
 }
 
 /// Counts and volumes (inside the box: a protruding last layer counts its part in the box).
@@ -313,6 +295,25 @@ double defaultVehicleRadius(const Scene& scene, double resolution_m) {
   return scene.collision_radius_m + kDefaultPlanningMarginVoxels * resolution_m + kDefaultTrackingMarginM;
 }
 
+bool parseObservableCachePayload(const unsigned char* data, std::size_t size, const std::array<int, 3>& expected_dims,
+                                 ObservableVolume* v) {
+  PayloadReader in(data, size);
+  std::int32_t dims[3];
+  for (std::int32_t& d : dims)
+    if (!in.get(&d)) return false;
+  if (dims[0] != expected_dims[0] || dims[1] != expected_dims[1] || dims[2] != expected_dims[2]) return false;
+  const std::size_t total = numVoxels(expected_dims);
+  std::vector<std::uint8_t> mask, poses;
+  if (!readRuns(&in, total, &mask) || !readRuns(&in, total, &poses)) return false;
+  if (in.remaining() != 0) return false;  // trailing bytes: not ours
+  for (std::size_t i = 0; i < total; ++i)
+    if (poses[i] > mask[i]) return false;  // every pose is observable
+  v->dims = expected_dims;
+  v->mask = std::move(mask);
+  v->poses = std::move(poses);
+  return true;
+}
+
 ObservableVolume computeObservableVolume(const Scene& scene, const TriangleMesh& mesh, double resolution_m,
                                          const std::string& cache_dir) {
   return computeObservableVolume(scene, mesh, resolution_m, ObservabilityModel::defaultFor(scene, resolution_m),
@@ -349,6 +350,10 @@ ObservableVolume computeObservableVolume(const Scene& scene, const TriangleMesh&
     return v;
   }
   v = ObservableVolume{};
+  // The computation's own grids: surface, occupied, clearance (double), clear, poses, seen,
+  // the fill stack (uint32) and the observable mask, per voxel.
+  requireMemory("the observable volume of scene '" + scene.name + "' (" + std::to_string(numVoxels(n)) + " voxels)",
+                numVoxels(n) * (2 + 1 + sizeof(double) + 1 + 1 + 1 + sizeof(std::uint32_t) + 1));
 
   SurfaceVoxels vox(scene.box, resolution_m);
   if (vox.dims() != n)

@@ -86,6 +86,12 @@ ObservableVolume computeObservableVolume(const Scene& scene, const TriangleMesh&
 ObservableVolume computeObservableVolume(const Scene& scene, const TriangleMesh& mesh, double resolution_m,
                                          const std::string& cache_dir = "");
 
+/// Decodes the payload of an observable-volume cache file for a grid of `expected_dims`:
+/// false for another grid, a truncated or oversized payload, runs that do not add up to the
+/// grid, or a pose outside the mask. Exposed for the fuzzing harness and the tests.
+bool parseObservableCachePayload(const unsigned char* data, std::size_t size, const std::array<int, 3>& expected_dims,
+                                 ObservableVolume* v);
+
 /// Default cache folder: $VOXPLORE_CACHE_DIR, else $XDG_CACHE_HOME/voxplore, else
 /// $HOME/.cache/voxplore, else empty (no cache).
 std::string defaultCacheDir();

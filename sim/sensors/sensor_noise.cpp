@@ -9,6 +9,7 @@
 
 #include "voxplore/core/random.hpp"
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/parallel.hpp"
 
 namespace voxplore::sim {
 namespace {
@@ -179,13 +180,10 @@ void DepthNoise::apply(const DepthImage& ideal, DepthImage* noisy) {
     }
   };
   const int threads = std::min(config_.threads, kNoiseBands);
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t)
-    pool.emplace_back([&, t] {
-      for (int b = t; b < kNoiseBands; b += threads) band(b);
-    });
-  for (int b = 0; b < kNoiseBands; b += threads) band(b);
-  for (std::thread& th : pool) th.join();
+  // Each band draws from its own stream: which thread runs a band does not change the image.
+  runWorkers(threads, [&](int t) {
+    for (int b = t; b < kNoiseBands; b += threads) band(b);
+  });
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <sstream>
 #include <cmath>
 #include <thread>
 
@@ -11,6 +12,7 @@
 #include "voxplore/control/controller.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/mapper.hpp"
+#include "voxplore/core/memory_budget.hpp"
 #include "voxplore/core/random.hpp"
 #include "voxplore/core/time.hpp"
 #include "voxplore/mission/mission.hpp"
@@ -367,9 +369,50 @@ struct ExplorationRun::Impl {
   }
 };
 
+RunMemoryEstimate estimateRunMemory(const Scene& scene, const TriangleMesh& mesh) {
+  RunMemoryEstimate e;
+  e.voxels = 1;
+  for (int a = 0; a < 3; ++a) {
+    e.dims[static_cast<std::size_t>(a)] = static_cast<std::int64_t>(
+        std::ceil((scene.box.max_W[a] - scene.box.min_W[a]) / scene.resolution_m - 1e-9));
+    e.voxels *= static_cast<std::uint64_t>(std::max<std::int64_t>(e.dims[static_cast<std::size_t>(a)], 1));
+  }
+  e.bytes_per_voxel = sizeof(Voxel)                           // occupancy map
+                      + 2 * sizeof(float)                     // distance field + its int32 solve box
+                      + 2 * sizeof(std::uint32_t) + 2 + 1     // reachability: pose and access steps, class,
+                                                              // traversed, six bit sets (6 bits, rounded up)
+                      + 2;                                    // observable volume: observable and pose masks
+  // Vertices and triangles (12 bytes each), about as much again for the ray-tracing
+  // structure; 256 MB for the libraries, the thread stacks and the allocator.
+  const std::uint64_t mesh_bytes = 2 * (12 * mesh.vertices.size() + 12 * mesh.triangles.size());
+  e.bytes = e.voxels * e.bytes_per_voxel + mesh_bytes + (256ull << 20);
+  return e;
+}
+
+void checkRunMemory(const Scene& scene, const TriangleMesh& mesh) {
+  const RunMemoryEstimate e = estimateRunMemory(scene, mesh);
+  std::ostringstream grid;
+  const Vec3 size = scene.box.max_W - scene.box.min_W;
+  grid << "scene '" << scene.name << "': box " << size.x() << " x " << size.y() << " x " << size.z() << " m at "
+       << scene.resolution_m << " m is " << e.dims[0] << " x " << e.dims[1] << " x " << e.dims[2] << " = " << e.voxels
+       << " voxels";
+  MapConfig mc;
+  mc.box_min_W = scene.box.min_W;
+  mc.box_max_W = scene.box.max_W;
+  mc.resolution_m = scene.resolution_m;
+  try {
+    mc.validate();
+  } catch (const InvalidArgument& err) {
+    throw InvalidArgument(grid.str() + ": " + err.what());
+  }
+  grid << " (" << e.bytes_per_voxel << " bytes each in the run's grids)";
+  requireMemory(grid.str() + "; the run", e.bytes);
+}
+
 ExplorationRun::ExplorationRun(const Scene& scene, const TriangleMesh& mesh, const ExplorationRunConfig& config,
                                const ObservableVolume& observable, const GroundTruth* ground_truth) {
   config.validate();
+  checkRunMemory(scene, mesh);
   impl_ = std::make_unique<Impl>(scene, mesh, config, observable, ground_truth);
 }
 

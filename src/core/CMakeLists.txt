@@ -1,12 +1,15 @@
 add_library(voxplore_core
   camera.cpp
+  crc32.cpp
   depth_image.cpp
   depth_integrator.cpp
   distance_field.cpp
   map_config.cpp
   map_io.cpp
+  memory_budget.cpp
   mapper.cpp
   occupancy_map.cpp
+  parallel.cpp
   pose.cpp
   validation.cpp
 )
@@ -15,7 +18,8 @@ set_target_properties(voxplore_core PROPERTIES EXPORT_NAME core OUTPUT_NAME voxp
 target_include_directories(voxplore_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(voxplore_core PUBLIC Eigen3::Eigen)
+find_package(Threads REQUIRED)
+target_link_libraries(voxplore_core PUBLIC Eigen3::Eigen PRIVATE Threads::Threads)
 target_compile_features(voxplore_core PUBLIC cxx_std_17)
 voxplore_set_warnings(voxplore_core)
 # The per-pixel pass of the integrator is written to be vectorised; -O3 lets GCC do it

@@ -25,9 +25,23 @@ void MapConfig::validate() const {
   if (!(truncation_voxels >= 1.0 && truncation_voxels <= 20.0))
     bad("truncation_voxels", truncation_voxels, "[1, 20] voxels");
   if (weight_cap < 1 || weight_cap > 65535) bad("weight_cap", weight_cap, "1 .. 65535");
+  // Per axis at most 2^14 voxels: squared voxel distances of three axes stay below 2^31 (the
+  // distance field's int32 arithmetic); in all below 2^32 (the planner's uint32 voxel indices).
   double n = 1.0;
-  for (int a = 0; a < 3; ++a) n *= std::ceil((box_max_W[a] - box_min_W[a]) / resolution_m - 1e-9);
-  if (n > 4.0e9) bad("resolution_m", resolution_m, "a value giving at most 4e9 voxels for the box");
+  for (int a = 0; a < 3; ++a) {
+    const double na = std::ceil((box_max_W[a] - box_min_W[a]) / resolution_m - 1e-9);
+    if (na > kMaxVoxelsPerAxis) {
+      std::ostringstream os;
+      os << "a value giving at most " << kMaxVoxelsPerAxis << " voxels per axis (axis " << a << " has " << na << ")";
+      bad("resolution_m", resolution_m, os.str().c_str());
+    }
+    n *= na;
+  }
+  if (n > kMaxVoxels) {
+    std::ostringstream os;
+    os << "a value giving at most 4e9 voxels for the box (it gives " << n << ")";
+    bad("resolution_m", resolution_m, os.str().c_str());
+  }
 }
 
 }  // namespace voxplore

@@ -8,28 +8,15 @@
 #include <sstream>
 #include <vector>
 
+#include "voxplore/core/crc32.hpp"
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/grid_geometry.hpp"
+#include "voxplore/core/memory_budget.hpp"
 
 namespace voxplore {
 namespace {
 
 constexpr char kMagic[8] = {'V', 'X', 'P', 'L', 'R', 'M', 'A', 'P'};
-
-std::uint32_t crc32(const unsigned char* data, std::size_t n) {
-  // CRC-32 (IEEE 802.3, reflected polynomial 0xEDB88320).
-  static const std::array<std::uint32_t, 256> table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < n; ++i) c = table[(c ^ data[i]) & 0xFFu] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
-}
 
 class Writer {
  public:
@@ -134,9 +121,13 @@ OccupancyMap loadMap(std::istream& in) {
   } catch (const InvalidArgument& e) {
     throw FormatError(std::string("map file holds invalid settings: ") + e.what());
   }
-  OccupancyMap map(c);
-  if (map.dims() != dims || map.numVoxels() != n)
+  // The grid is checked before anything is allocated: a header cannot make us allocate more
+  // than the file holds, nor more than the memory limit.
+  const GridGeometry grid = GridGeometry::covering(c);
+  if (grid.dims() != dims || grid.numVoxels() != n)
     throw FormatError("map file grid does not match its box and resolution");
+  requireMemory("the map file's " + std::to_string(n) + " voxels", 2 * n * sizeof(Voxel));
+  OccupancyMap map(c);
   std::vector<Voxel> voxels(n);
   for (std::size_t i = 0; i < n; ++i) {
     Voxel& v = voxels[i];

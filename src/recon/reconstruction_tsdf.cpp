@@ -12,6 +12,7 @@
 
 #include "voxplore/core/cell_key.hpp"
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/parallel.hpp"
 #include "voxplore/core/validation.hpp"
 
 namespace voxplore {
@@ -158,11 +159,10 @@ void ReconstructionTsdf::integrate(const DepthImage& depth, const PinholeCamera&
   };
   // Blocks are disjoint: split between threads, the result does not depend on their number.
   const std::size_t threads = std::min<std::size_t>(static_cast<std::size_t>(m.cfg.threads), 1 + order.size() / 64);
-  std::vector<std::thread> pool;
-  for (std::size_t t = 1; t < threads; ++t)
-    pool.emplace_back(updateBlocks, order.size() * t / threads, order.size() * (t + 1) / threads);
-  updateBlocks(0, order.size() / threads);
-  for (std::thread& th : pool) th.join();
+  runWorkers(static_cast<int>(threads), [&](int w) {
+    const auto t = static_cast<std::size_t>(w);
+    updateBlocks(order.size() * t / threads, order.size() * (t + 1) / threads);
+  });
 }
 
 void ReconstructionTsdf::setVoxel(const Index3& ijk, float sdf_m, float weight) {

@@ -1,11 +1,11 @@
 # Runs a command line (ARGS, a ;-list) and checks its exit code and output.
-#   EXPECT: "fail" (exit code must be non-zero) or "ok" (zero)
+#   EXPECT: "fail" (exit code must be 2, the code of every error) or "ok" (zero)
 #   REGEX:  a regular expression the combined stdout + stderr must match
 #   FILES:  (optional) files that must exist afterwards
 execute_process(COMMAND ${ARGS} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 set(all "${out}${err}")
-if(EXPECT STREQUAL "fail" AND rc EQUAL 0)
-  message(FATAL_ERROR "expected a non-zero exit code, got 0; output:\n${all}")
+if(EXPECT STREQUAL "fail" AND NOT rc EQUAL 2)
+  message(FATAL_ERROR "expected exit code 2, got ${rc}; output:\n${all}")
 endif()
 if(EXPECT STREQUAL "ok" AND NOT rc EQUAL 0)
   message(FATAL_ERROR "expected exit code 0, got ${rc}; output:\n${all}")

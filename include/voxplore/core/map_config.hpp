@@ -5,6 +5,10 @@
 
 namespace voxplore {
 
+/// Grid limits validate() enforces: voxels per axis, voxels in all.
+constexpr double kMaxVoxelsPerAxis = 16384.0;
+constexpr double kMaxVoxels = 4.0e9;
+
 struct MapConfig {
   Vec3 box_min_W = Vec3(-5.0, -5.0, 0.0);  ///< exploration box, world frame, metres
   Vec3 box_max_W = Vec3(5.0, 5.0, 3.0);

@@ -8,6 +8,7 @@
 
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/math.hpp"
+#include "voxplore/core/parallel.hpp"
 #include "voxplore/core/random.hpp"
 #include "voxplore/core/validation.hpp"
 #include "voxplore/planning/path_to_trajectory.hpp"
@@ -48,20 +49,10 @@ void parallelFor(std::size_t n, int threads, const Fn& fn) {
     for (std::size_t i = 0; i < n; ++i) fn(i);
     return;
   }
-  std::vector<std::exception_ptr> errors(t_n);
-  auto work = [&](std::size_t t) {
-    try {
-      for (std::size_t i = t; i < n; i += t_n) fn(i);
-    } catch (...) {
-      errors[t] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t t = 1; t < t_n; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (std::thread& th : pool) th.join();
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
+  // Strided shares: which thread runs a share does not change the result.
+  runWorkers(static_cast<int>(t_n), [&](int t) {
+    for (std::size_t i = static_cast<std::size_t>(t); i < n; i += t_n) fn(i);
+  });
 }
 
 }  // namespace
