@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs every Debian (bookworm) package voxplore builds, tests and benchmarks with.
 # Idempotent: packages already present are left alone; safe to run again at any time.
+#
+#   scripts/install-deps.sh         what the build, the tests and the benchmarks need
+#   scripts/install-deps.sh fuzz    the same plus clang and libFuzzer (scripts/fuzz.sh)
 set -euo pipefail
 
 packages=(
@@ -21,6 +24,12 @@ packages=(
   # plots written by the simulator
   python3 python3-matplotlib python3-numpy
 )
+
+case "${1:-}" in
+  "") ;;
+  fuzz) packages+=(clang-14 libfuzzer-14-dev libclang-rt-14-dev) ;;
+  *) echo "install-deps: unknown group '$1'; known: fuzz" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do

@@ -65,9 +65,14 @@ ExplorationRunConfig loadRunConfig(const std::string& yaml_path, const Explorati
   if (!in) throw FormatError(yaml_path + ": cannot open the run config file");
   std::stringstream text;
   text << in.rdbuf();
+  return parseRunConfigText(text.str(), yaml_path, base);
+}
+
+ExplorationRunConfig parseRunConfigText(const std::string& text, const std::string& yaml_path,
+                                        const ExplorationRunConfig& base) {
   YAML::Node root;
   try {
-    root = YAML::Load(text.str());
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw FormatError(yaml_path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
@@ -78,6 +83,7 @@ ExplorationRunConfig loadRunConfig(const std::string& yaml_path, const Explorati
     return yaml_path + (n.Mark().is_null() ? std::string() : ":" + std::to_string(n.Mark().line + 1));
   };
   for (const auto& kv : root) {
+    if (!kv.first.IsScalar()) throw FormatError(where(kv.first) + ": a setting's name must be a plain word");
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
     auto as = [&](auto* out, const char* type) {
@@ -116,6 +122,8 @@ ExplorationRunConfig loadRunConfig(const std::string& yaml_path, const Explorati
     else if (key == "planner_params") {
       if (!v.IsMap()) throw FormatError(where(v) + ": planner_params must be a map of planner settings");
       for (const auto& p : v) {
+        if (!p.first.IsScalar())
+          throw FormatError(where(p.first) + ": a planner setting's name must be a plain word");
         if (!p.second.IsScalar())
           throw FormatError(where(p.second) + ": planner_params." + p.first.as<std::string>() + " must be a scalar");
         c.planner_params[p.first.as<std::string>()] = p.second.as<std::string>();

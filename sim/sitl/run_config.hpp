@@ -66,6 +66,10 @@ struct ExplorationRunConfig {
 /// syntax error, an unknown key or a value of the wrong type; the result is validated.
 ExplorationRunConfig loadRunConfig(const std::string& yaml_path, const ExplorationRunConfig& base = {});
 
+/// The same on the text of such a file; `yaml_path` names it in messages.
+ExplorationRunConfig parseRunConfigText(const std::string& text, const std::string& yaml_path,
+                                        const ExplorationRunConfig& base = {});
+
 /// Steps of the dynamics clock in one period; throws InvalidArgument naming `field` unless the
 /// period is a whole number (at least one) of steps.
 std::int64_t stepsPerPeriod(const char* field, double period_s, double step_s);

@@ -198,15 +198,13 @@ void readMeshSource(const SceneReader& rd, const YAML::Node& node, const std::st
   }
 }
 
-Scene parseScene(const std::string& yaml_path) {
+}  // namespace
+
+Scene parseSceneText(const std::string& text, const std::string& yaml_path) {
   SceneReader rd(yaml_path);
-  std::ifstream in(yaml_path, std::ios::binary);
-  if (!in) throw FormatError(yaml_path + ": cannot open the scene file for reading (missing or unreadable)");
-  std::stringstream text;
-  text << in.rdbuf();
   YAML::Node root;
   try {
-    root = YAML::Load(text.str());
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw FormatError(yaml_path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                       ": YAML syntax error: " + e.msg);
@@ -301,6 +299,16 @@ Scene parseScene(const std::string& yaml_path) {
     if (sc.caps) rd.fail(root["caps"], "caps", "generated scenes are closed by their box; caps are for OBJ meshes");
   }
   return sc;
+}
+
+namespace {
+
+Scene parseScene(const std::string& yaml_path) {
+  std::ifstream in(yaml_path, std::ios::binary);
+  if (!in) throw FormatError(yaml_path + ": cannot open the scene file for reading (missing or unreadable)");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parseSceneText(text.str(), yaml_path);
 }
 
 }  // namespace

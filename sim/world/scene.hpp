@@ -81,6 +81,10 @@ struct Scene {
 /// If `mesh_out` is given it receives the built mesh (saves building it twice).
 Scene loadScene(const std::string& yaml_path, TriangleMesh* mesh_out = nullptr);
 
+/// Reads and validates the text of a scene file named `yaml_path` (for messages and for mesh
+/// paths relative to it) without building its mesh: the checks of loadScene() before the mesh.
+Scene parseSceneText(const std::string& text, const std::string& yaml_path);
+
 /// Loads the OBJ files or runs the generator, then adds the cap planes.
 /// Throws FormatError (OBJ) or InvalidArgument (generator parameters).
 TriangleMesh buildSceneMesh(const Scene& scene);

@@ -88,8 +88,10 @@ GeneratedScene generateScene(const std::string& name, const GeneratorParameters&
   ParamValues values;
   for (const GeneratorParameterSpec& s : e.info.parameters) values[s.name] = s.default_value;
   for (const auto& [key, value] : parameters) {
+    // A structured binding is not captured by a lambda in C++17: compare through a reference.
+    const std::string& wanted = key;
     const auto it = std::find_if(e.info.parameters.begin(), e.info.parameters.end(),
-                                 [&](const GeneratorParameterSpec& s) { return s.name == key; });
+                                 [&](const GeneratorParameterSpec& s) { return s.name == wanted; });
     if (it == e.info.parameters.end()) {
       std::string known;
       for (const GeneratorParameterSpec& s : e.info.parameters) known += (known.empty() ? "" : ", ") + s.name;

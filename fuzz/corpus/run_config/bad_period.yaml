@@ -1,0 +1,1 @@
+depth_rate_hz: 7

@@ -1,0 +1,1 @@
+# empty config: the defaults

@@ -1,0 +1,3 @@
+seed: 3
+planner_params:
+  global_paths: true

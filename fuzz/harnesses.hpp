@@ -1,0 +1,33 @@
+// Fuzzing harnesses of voxplore's file readers. Each takes one input, feeds it to a reader and
+// checks what the reader promises: it either returns a valid result or throws one of voxplore's
+// errors naming what is wrong; anything else (another exception, a crash, a sanitizer report,
+// an unbounded allocation) is a finding. The libFuzzer executables (fuzz_<name>, built with
+// -DVOXPLORE_FUZZ=ON by scripts/fuzz.sh) call them, and so does the test suite
+// (test_fuzz_inputs) on the seed corpus and on every input a finding left behind.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace voxplore::fuzz {
+
+/// An entry point: 0 on every input it survives; it calls std::abort() on a finding.
+using Harness = int (*)(const std::uint8_t* data, std::size_t size);
+
+struct HarnessInfo {
+  const char* name;  ///< fuzz/corpus/<name>, fuzz/regressions/<name>, executable fuzz_<name>
+  Harness run;
+};
+
+int fuzzObj(const std::uint8_t* data, std::size_t size);        ///< sim/world/obj_loader parseObj
+int fuzzScene(const std::uint8_t* data, std::size_t size);      ///< sim/world/scene parseSceneText
+int fuzzRunConfig(const std::uint8_t* data, std::size_t size);  ///< sim/sitl/run_config parseRunConfigText
+int fuzzMap(const std::uint8_t* data, std::size_t size);        ///< core/map_io loadMap
+int fuzzCaches(const std::uint8_t* data, std::size_t size);     ///< cache envelope and both payload parsers
+
+/// Every harness, in the order above.
+const std::vector<HarnessInfo>& harnesses();
+
+}  // namespace voxplore::fuzz
