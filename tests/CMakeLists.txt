@@ -63,7 +63,7 @@ voxplore_add_test(test_controller voxplore::control voxplore::planning voxplore:
 # Planning components.
 voxplore_add_test(test_min_snap voxplore::planning)
 voxplore_add_test(test_depth_camera voxplore::sim_sensors voxplore::sim_world)
-voxplore_add_test(test_sensor_noise voxplore::sim_sensors)
+voxplore_add_test(test_sensor_noise voxplore::sim_sensors voxplore::sim_world)
 voxplore_add_test(test_scenes voxplore::sim_world)
 target_compile_definitions(test_scenes PRIVATE VOXPLORE_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes")
 voxplore_add_test(test_view_gain voxplore::planning)

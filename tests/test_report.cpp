@@ -55,11 +55,12 @@ TEST(Report, FixtureGivesTheThesisTablesWithExactNumbers) {
             "| other | 90.0 | 100.0 | 95.0 |\n"
             "| splat | 100.0 | 96.2 | 98.1 |\n");
   EXPECT_EQ(t.completeness_csv,
-            "scene,planner,runs,plateau_m3,completeness_pct\n"
-            "maze,other,2,905.000,90.050\n"
-            "maze,splat,2,1005.000,100.000\n"
-            "offices_a,other,1,530.000,100.000\n"
-            "offices_a,splat,2,510.000,96.226\n");
+            "scene,planner,runs,plateau_m3,completeness_pct,methods_on_scene\n"
+            "maze,other,2,905.000,90.050,2\n"
+            "maze,splat,2,1005.000,100.000,2\n"
+            "offices_a,other,1,530.000,100.000,2\n"
+            "offices_a,splat,2,510.000,96.226,2\n");
+  EXPECT_TRUE(t.warnings.empty());
   // F: maze splat 0.985 > other 0.910, offices_a other 0.960 > splat 0.945; RMSE: splat lower
   // on both. Mean ranks: splat F 1.5, RMSE 1; other F 1.5, RMSE 2.
   EXPECT_EQ(t.reconstruction_md,
@@ -77,6 +78,33 @@ TEST(Report, FixtureGivesTheThesisTablesWithExactNumbers) {
   writeReport(t, (fixtureRoot() / "report").string());
   for (const char* f : {"completeness.md", "completeness.csv", "reconstruction.md", "reconstruction.csv", "report.md"})
     EXPECT_TRUE(fs::exists(fixtureRoot() / "report" / f)) << f;
+  fs::remove_all(fixtureRoot());
+}
+
+TEST(Report, ATableOfOneMethodSaysItComparesNothing) {
+  std::vector<RunRecord> runs = fixture();
+  std::vector<RunRecord> splat, mixed;
+  for (const RunRecord& r : runs) {
+    if (r.planner == "splat") splat.push_back(r);
+    // "other" on the maze only: offices_a is one method's.
+    if (r.planner == "splat" || r.scene == "maze") mixed.push_back(r);
+  }
+  const ReportTables one = buildReport(splat);
+  EXPECT_EQ(one.completeness_md.substr(0, one.completeness_md.find("\n\n")),
+            "| method | maze | offices_a | mean |\n"
+            "|---|---|---|---|\n"
+            "| splat | 100.0* | 100.0* | 100.0 |");
+  EXPECT_NE(one.completeness_md.find("Table 4.1 compares nothing"), std::string::npos);
+  ASSERT_EQ(one.warnings.size(), 1u);
+  EXPECT_NE(one.warnings[0].find("one method (splat)"), std::string::npos);
+  const ReportTables two = buildReport(mixed);
+  EXPECT_EQ(two.completeness_md.substr(0, two.completeness_md.find("\n\n")),
+            "| method | maze | offices_a | mean |\n"
+            "|---|---|---|---|\n"
+            "| other | 90.0 | – | 90.0 |\n"
+            "| splat | 100.0 | 100.0* | 100.0 |");
+  ASSERT_EQ(two.warnings.size(), 1u);
+  EXPECT_NE(two.completeness_md.find("Only one method ran on this scene"), std::string::npos);
   fs::remove_all(fixtureRoot());
 }
 

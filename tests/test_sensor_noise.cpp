@@ -9,7 +9,12 @@
 #include <string>
 #include <vector>
 
+#include "sim/sensors/depth_camera.hpp"
 #include "sim/sensors/sensor_noise.hpp"
+#include "sim/world/box_world.hpp"
+#include "voxplore/core/depth_integrator.hpp"
+#include "voxplore/core/occupancy_map.hpp"
+#include "voxplore/core/pose.hpp"
 #include "voxplore/core/error.hpp"
 
 using namespace voxplore;
@@ -63,7 +68,7 @@ Moments moments(const std::vector<double>& x) {
 std::vector<double> validPixels(const DepthImage& img) {
   std::vector<double> out;
   for (std::size_t i = 0; i < img.size(); ++i)
-    if (img.data()[i] != 0.0f) out.push_back(img.data()[i]);
+    if (img.data()[i] > 0.0f) out.push_back(img.data()[i]);  // not 0 (no return), not NaN (invalid)
   return out;
 }
 
@@ -210,36 +215,50 @@ TEST(DepthNoise, AxialSigmaFollowsKeselman) {
   }
 }
 
-TEST(DepthNoise, NoisyDepthOutsideTheRangeIsNoReturn) {
+TEST(DepthNoise, NoisyDepthOutsideTheRangeIsInvalidNotNoReturn) {
   {
-    // Just inside d_max = 5 m: the part of the Gaussian at or beyond 5 m is dropped.
+    // A surface just inside d_max = 5 m: the part of the Gaussian at or beyond 5 m is an
+    // invalid reading (NaN, counted), not "no return" (0, which clears free space to d_max
+    // behind the surface).
     DepthNoise noise(DepthNoiseConfig{}, 21);
     const double z = 4.99, sigma = 0.0024 * z * z;
     const DepthImage out = noise.apply(DepthImage(kW, kH, static_cast<float>(z)));
-    long zeros = 0;
+    long zeros = 0, invalid = 0;
     float max_valid = 0.0f;
     for (std::size_t i = 0; i < out.size(); ++i) {
       zeros += out.data()[i] == 0.0f;
-      max_valid = std::max(max_valid, out.data()[i]);
+      invalid += std::isnan(out.data()[i]);
+      if (!std::isnan(out.data()[i])) max_valid = std::max(max_valid, out.data()[i]);
     }
     const double p = 1.0 - Phi((5.0 - static_cast<float>(z)) / sigma);
-    EXPECT_NEAR(zeros / static_cast<double>(out.size()), p, freqTol(p, out.size()));
+    EXPECT_EQ(zeros, 0);
+    EXPECT_NEAR(invalid / static_cast<double>(out.size()), p, freqTol(p, out.size()));
+    EXPECT_EQ(noise.lastOutOfRange(), static_cast<std::size_t>(invalid));
     EXPECT_LT(max_valid, 5.0f);
+    // The count is per frame; the total adds up.
+    const DepthImage again = noise.apply(DepthImage(kW, kH, static_cast<float>(z)));
+    EXPECT_EQ(noise.totalOutOfRange(), static_cast<std::size_t>(invalid) + noise.lastOutOfRange());
+    // A pixel with nothing within range stays no return.
+    const DepthImage none = noise.apply(DepthImage(kW, kH, 0.0f));
+    EXPECT_EQ(noise.lastOutOfRange(), 0u);
+    for (std::size_t i = 0; i < none.size(); ++i) ASSERT_EQ(none.data()[i], 0.0f);
   }
   {
-    // Near 0 with a large coefficient: noisy depths ≤ 0 are no return, never negative.
+    // Near 0 with a large coefficient: noisy depths <= 0 are invalid too, never negative.
     DepthNoiseConfig c;
     c.axial_coeff_per_m = 1.0;
     DepthNoise noise(c, 22);
     const DepthImage out = noise.apply(DepthImage(kW, kH, 0.5f));  // σ = 0.25 m
-    long zeros = 0, negative = 0;
+    long zeros = 0, negative = 0, invalid = 0;
     for (std::size_t i = 0; i < out.size(); ++i) {
       zeros += out.data()[i] == 0.0f;
       negative += out.data()[i] < 0.0f;
+      invalid += std::isnan(out.data()[i]);
     }
     const double p = Phi(-2.0);
     EXPECT_EQ(negative, 0);
-    EXPECT_NEAR(zeros / static_cast<double>(out.size()), p, freqTol(p, out.size()));
+    EXPECT_EQ(zeros, 0);
+    EXPECT_NEAR(invalid / static_cast<double>(out.size()), p, freqTol(p, out.size()));
   }
 }
 
@@ -444,4 +463,43 @@ TEST(OdometryNoise, RejectsBadConfigAndPose) {
   Transform T = truePose(3);
   T.translation().y() = std::numeric_limits<double>::quiet_NaN();
   expectThrowsMentioning<InvalidArgument>([&] { noise.apply(T); }, {"T_WB_true", "NaN"});
+}
+
+TEST(DepthNoise, NoFreeVoxelAppearsBehindAWallAtFourPointNineMetresUnderNoise) {
+  // A room whose far wall is 4.9 m in front of the camera (d_max 5 m): the axial noise
+  // (σ = 5.8 cm there) pushes about 4 % of the wall's readings past the range. They are
+  // invalid, not "no return": nothing behind the wall may turn free, over 40 noisy frames.
+  const BoxWorld world(Aabb{Vec3(-1.0, -3.0, 0.0), Vec3(4.9, 3.0, 2.5)});
+  const PinholeCamera cam(CameraConfig::flybo());
+  const DepthCamera camera(world.toMesh(), cam);
+  const Transform T_WC = cameraPose(Vec3(0.0, 0.0, 1.25), 0.0);
+  MapConfig mc;
+  mc.box_min_W = Vec3(-1.5, -3.5, -0.5);
+  mc.box_max_W = Vec3(6.0, 3.5, 3.0);
+  mc.resolution_m = 0.1;
+  OccupancyMap map(mc);
+  DepthIntegrator integrator(cam);
+  DepthNoiseConfig nc;
+  nc.jitter_sigma_px = 0.0;  // axial noise only: the wall's depth is the same at every pixel
+  DepthNoise noise(nc, 5);
+  const DepthImage ideal = camera.render(T_WC);
+  std::size_t out_of_range = 0;
+  for (int f = 0; f < 40; ++f) {
+    const DepthImage noisy = noise.apply(ideal);
+    out_of_range += noise.lastOutOfRange();
+    integrator.integrate(noisy, T_WC, map);
+  }
+  EXPECT_GT(out_of_range, 0u);  // the case is exercised
+  std::size_t behind = 0, free_behind = 0, free_in_front = 0;
+  for (std::size_t i = 0; i < map.numVoxels(); ++i) {
+    const Vec3 c = map.voxelCenter_W(map.indexOf(i));
+    if (c.x() > 4.9 && map.voxel(i).weight > 0) {
+      ++behind;
+      free_behind += map.voxel(i).state == VoxelState::kFree;
+    }
+    free_in_front += c.x() > 4.0 && c.x() < 4.5 && map.voxel(i).state == VoxelState::kFree;
+  }
+  EXPECT_GT(behind, 0u);  // the wall's band reaches behind it
+  EXPECT_EQ(free_behind, 0u);
+  EXPECT_GT(free_in_front, 100u);
 }

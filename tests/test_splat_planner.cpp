@@ -189,3 +189,29 @@ TEST(SplatPlanner, RegisteredByNameWithValidatedSettings) {
   EXPECT_THROW(PlannerRegistry::instance().create("splat", {{"n_scores", "five"}}), InvalidArgument);
   EXPECT_THROW(PlannerRegistry::instance().create("splat", {{"lambda_m", "-1"}}), InvalidArgument);
 }
+
+TEST(SplatPlanner, TheIterationBudgetStopsRrtStarQueriesOnceSpent) {
+  // RRT* on time (no iteration counts), every goal asks RRT* first (rrt_reach_m 0). A budget
+  // of 1 µs is spent by the global search: no query starts and every goal takes its global
+  // path. 600 s: every query runs. Counted RRT* never reads the clock.
+  const Snapshot s = mazeSnapshot();
+  SplatPlannerConfig timed;
+  timed.rrt_reach_m = 0.0;
+  PlanningContext tiny = contextFor(s, 3), ample = contextFor(s, 3);
+  tiny.budget.time_s = 1e-6;
+  ample.budget.time_s = 600.0;
+  const PlanResult a = SplatPlanner(timed).plan(tiny);
+  ASSERT_EQ(a.status, PlanResult::Status::kPlanned) << a.reason;
+  ASSERT_GE(a.evaluations.size(), 2u);
+  EXPECT_EQ(a.queries_skipped_for_budget, a.evaluations.size());
+  for (const GoalEvaluation& e : a.evaluations) EXPECT_TRUE(!e.path_found || e.global);
+  const PlanResult b = SplatPlanner(timed).plan(ample);
+  EXPECT_EQ(b.queries_skipped_for_budget, 0u);
+  SplatPlannerConfig counted = deterministicConfig();
+  counted.rrt_reach_m = 0.0;
+  const PlanResult c = SplatPlanner(counted).plan(tiny);
+  EXPECT_EQ(c.queries_skipped_for_budget, 0u);
+  std::size_t rrt_paths = 0;
+  for (const GoalEvaluation& e : c.evaluations) rrt_paths += e.path_found && !e.global;
+  EXPECT_GT(rrt_paths, 0u);
+}

@@ -139,6 +139,7 @@ int main(int argc, char** argv) {
       for (const std::string& d : report_runs) records.push_back(sim::loadRunRecord(d));
       const sim::ReportTables tables = sim::buildReport(records);
       sim::writeReport(tables, report_out);
+      for (const std::string& w : tables.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
       std::string cmd = (fs::exists("/usr/bin/python3") ? std::string("/usr/bin/python3") : std::string("python3")) +
                         " " + shellQuote(reportScript()) + " " + shellQuote(report_out);
       for (const std::string& d : report_runs) cmd += " " + shellQuote(d);

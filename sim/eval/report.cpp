@@ -126,14 +126,19 @@ ReportTables buildReport(const std::vector<RunRecord>& runs) {
   ReportTables t;
   // Table 4.1: completeness at the plateau relative to the best method of the scene.
   std::map<std::string, double> best;
-  for (const auto& [k, c] : cells) best[k.first] = std::max(best[k.first], c.plateau);
+  std::map<std::string, int> methods;  // per scene: a scene one method ran on is 100 % by construction
+  for (const auto& [k, c] : cells) {
+    best[k.first] = std::max(best[k.first], c.plateau);
+    ++methods[k.first];
+  }
+  bool flagged = false;
   std::ostringstream md, csv;
   md << "| method |";
   for (const std::string& s : scenes) md << " " << s << " |";
   md << " mean |\n|---|";
   for (std::size_t i = 0; i <= scenes.size(); ++i) md << "---|";
   md << "\n";
-  csv << "scene,planner,runs,plateau_m3,completeness_pct\n";
+  csv << "scene,planner,runs,plateau_m3,completeness_pct,methods_on_scene\n";
   for (const std::string& p : planners) {
     md << "| " << p << " |";
     double sum = 0.0;
@@ -145,7 +150,9 @@ ReportTables buildReport(const std::vector<RunRecord>& runs) {
         continue;
       }
       const double pct = best[s] > 0.0 ? 100.0 * it->second.plateau / best[s] : 0.0;
-      md << " " << fmt("%.1f", pct) << " |";
+      const bool alone = methods[s] == 1;
+      flagged = flagged || alone;
+      md << " " << fmt("%.1f", pct) << (alone ? "*" : "") << " |";
       sum += pct;
       ++n;
     }
@@ -153,7 +160,18 @@ ReportTables buildReport(const std::vector<RunRecord>& runs) {
   }
   for (const auto& [k, c] : cells)
     csv << k.first << "," << k.second << "," << c.runs << "," << fmt("%.3f", c.plateau) << ","
-        << fmt("%.3f", best[k.first] > 0.0 ? 100.0 * c.plateau / best[k.first] : 0.0) << "\n";
+        << fmt("%.3f", best[k.first] > 0.0 ? 100.0 * c.plateau / best[k.first] : 0.0) << "," << methods[k.first]
+        << "\n";
+  if (planners.size() == 1) {
+    t.warnings.push_back("Table 4.1 compares methods, and these runs are of one method (" + *planners.begin() +
+                         "): its completeness is 100 % of itself by construction; the plateau volumes are in "
+                         "completeness.csv");
+    md << "\n*Only one method ran on this scene: 100 % of itself by construction, not a result. These runs are of "
+          "one method, so Table 4.1 compares nothing; the plateau volumes (m³) are in completeness.csv.*\n";
+  } else if (flagged) {
+    t.warnings.push_back("Table 4.1: some scenes were run by one method only; their 100 % is by construction");
+    md << "\n*Only one method ran on this scene: 100 % of itself by construction, not a result.*\n";
+  }
   t.completeness_md = md.str();
   t.completeness_csv = csv.str();
 

@@ -29,6 +29,9 @@ RunRecord loadRunRecord(const std::string& dir);
 struct ReportTables {
   std::string completeness_md, completeness_csv;        ///< Table 4.1
   std::string reconstruction_md, reconstruction_csv;    ///< Table 4.2
+  /// What the tables cannot say: a Table 4.1 of one method, or scenes one method ran on
+  /// (flagged "*" in completeness_md: 100 % of itself by construction).
+  std::vector<std::string> warnings;
 };
 
 /// Means over seeds per (scene, planner). Completeness = mean plateau volume / the largest

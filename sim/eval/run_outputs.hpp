@@ -68,6 +68,10 @@ struct ExplorationRunResult {
   double distance_flown_m = 0.0;
   /// Sim time at which explored volume first reached 90 / 95 / 99 % of its final value.
   double t90_s = 0.0, t95_s = 0.0, t99_s = 0.0;
+  std::size_t depth_frames = 0;
+  /// Depth readings the noise model pushed to or past the range (or to zero or below):
+  /// invalid, dropped by the integrator (DepthNoise::lastOutOfRange), over every frame.
+  std::size_t depth_pixels_out_of_range = 0;
   std::size_t collisions = 0;
   Vec3 collision_p_W = Vec3::Zero();  ///< first contact, if any
   double collision_t_s = 0.0;

@@ -1,7 +1,9 @@
 #include "sim/sensors/sensor_noise.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -137,6 +139,7 @@ DepthImage DepthNoise::apply(const DepthImage& ideal) {
 void DepthNoise::apply(const DepthImage& ideal, DepthImage* noisy) {
   if (!noisy) throw InvalidArgument("DepthNoise::apply: the output image pointer is null");
   if (noisy == &ideal) throw InvalidArgument("DepthNoise::apply: the output image must not be the input image");
+  last_out_of_range_ = 0;
   if (!config_.enabled || ideal.size() == 0) {
     *noisy = ideal;
     return;
@@ -151,6 +154,7 @@ void DepthNoise::apply(const DepthImage& ideal, DepthImage* noisy) {
   // fixed order within the band (du, dv, then the axial deviate of a valid pixel). So a seed
   // replays every frame exactly, whatever the thread count. A zero σ draws nothing.
   const std::uint64_t frame_seed = rng_();
+  std::array<std::size_t, kNoiseBands> band_out_of_range{};
   auto band = [&](int b) {
     std::mt19937_64 g(subSeed(frame_seed, static_cast<std::uint64_t>(b)));
     for (int v = H * b / kNoiseBands; v < H * (b + 1) / kNoiseBands; ++v) {
@@ -170,12 +174,24 @@ void DepthNoise::apply(const DepthImage& ideal, DepthImage* noisy) {
           out[u] = 0.0f;
           continue;
         }
+        if (!(z_m < d_max)) {  // nothing within range: no return, whatever the noise
+          out[u] = 0.0f;
+          continue;
+        }
         // Keselman et al. 2017 via Schmid et al. (thesis §3.4.2): ẑ = z + N(0, 0.0024 z²), the
         // second parameter read as the standard deviation: 0.0024 z² fits the sensor's RMS error.
         const double zn = a > 0.0 ? z_m + a * z_m * z_m * fastStandardNormal(g, zig) : z_m;
-        // Tested after the cast to float: a depth just below d_max may round up to it.
+        // Tested after the cast to float: a depth just below d_max may round up to it. A
+        // surface the noise pushes to or past the range (or below zero) was seen: it is not
+        // "no return" (which would clear free space to d_max behind it) but an invalid
+        // reading, dropped by the integrator and counted here.
         const float zf = static_cast<float>(zn);
-        out[u] = (zf > 0.0f && zf < d_max) ? zf : 0.0f;
+        if (zf > 0.0f && zf < d_max) {
+          out[u] = zf;
+        } else {
+          out[u] = std::numeric_limits<float>::quiet_NaN();
+          ++band_out_of_range[static_cast<std::size_t>(b)];
+        }
       }
     }
   };
@@ -184,6 +200,9 @@ void DepthNoise::apply(const DepthImage& ideal, DepthImage* noisy) {
   runWorkers(threads, [&](int t) {
     for (int b = t; b < kNoiseBands; b += threads) band(b);
   });
+  last_out_of_range_ = 0;
+  for (const std::size_t n : band_out_of_range) last_out_of_range_ += n;
+  total_out_of_range_ += last_out_of_range_;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -59,6 +59,13 @@ class DepthNoise {
   /// null or is `&ideal` (the jitter reads neighbours of the pixel it writes).
   void apply(const DepthImage& ideal, DepthImage* noisy);
 
+  /// Pixels of the last apply() whose noisy depth fell at or past d_max (or to zero or
+  /// below): written as NaN, an invalid reading the integrator drops; a surface seen near the
+  /// range is not "no return" (0, free space to d_max). Over every frame since construction:
+  /// totalOutOfRange().
+  std::size_t lastOutOfRange() const { return last_out_of_range_; }
+  std::size_t totalOutOfRange() const { return total_out_of_range_; }
+
   /// σ of the axial noise at z-depth z_m: axial_coeff_per_m · z².
   double axialSigmaM(double z_m) const { return config_.axial_coeff_per_m * z_m * z_m; }
 
@@ -69,6 +76,8 @@ class DepthNoise {
  private:
   DepthNoiseConfig config_;
   std::mt19937_64 rng_;
+  std::size_t last_out_of_range_ = 0;
+  std::size_t total_out_of_range_ = 0;
 };
 
 struct OdometryNoiseConfig {

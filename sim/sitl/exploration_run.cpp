@@ -276,6 +276,8 @@ struct ExplorationRun::Impl {
       if (k % depth_every == 0) {
         depth_camera.render(T_WB_true * T_BC, &ideal);
         depth_noise.apply(ideal, &noisy);
+        ++result.depth_frames;
+        result.depth_pixels_out_of_range += depth_noise.lastOutOfRange();
         mapper.integrate(noisy, T_WB_est * T_BC);
         if (cfg.reconstruction && k % recon_every == 0) recon.integrate(noisy, camera, T_WB_est * T_BC);
       }

@@ -25,7 +25,10 @@ namespace voxplore {
 /// clock, so an iteration replays exactly (deterministic runs); each planner documents its
 /// unit (SplatPlanner: RRT* iterations per goal query).
 struct PlanningBudget {
-  double time_s = 0.5;            ///< compute budget of the whole iteration, (0, 600] s
+  /// Compute budget of the whole iteration, (0, 600] s. Planners start no new sampling query
+  /// once it is spent (each planner documents which of its steps it bounds); not read with
+  /// max_iterations > 0.
+  double time_s = 0.5;
   std::size_t max_iterations = 0; ///< 0: bounded by time only; else [1, 1e8]
   bool deterministic() const { return max_iterations > 0; }
 };
@@ -80,6 +83,9 @@ struct PlanResult {
   double predicted_gain_m3 = 0.0;         ///< U of the chosen path's end view
   double gain_per_s = 0.0;                ///< g = U / T (thesis eq. 2.5)
   std::size_t goals_considered = 0;
+  /// Sampling queries (SplatPlanner: RRT* per goal) not started because the iteration's
+  /// PlanningBudget::time_s was spent; always 0 with a deterministic budget.
+  std::size_t queries_skipped_for_budget = 0;
   std::vector<GoalEvaluation> evaluations;  ///< every goal of the deciding round
   std::size_t chosen = 0;                 ///< index into evaluations when planned
   std::string reason;                     ///< why this result (chosen goal, or why none)

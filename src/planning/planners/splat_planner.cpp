@@ -1,6 +1,8 @@
 #include "voxplore/planning/planners/splat_planner.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <sstream>
@@ -136,6 +138,16 @@ void SplatPlanner::countFrontiers(PlanResult* result) const {
 
 PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   ctx.validate();
+  // The iteration's compute budget (PlanningBudget::time_s) bounds the RRT* queries: once it
+  // is spent no query is started (the goal still takes its global path when it has one, else
+  // it is not evaluated). The global search, the view gains and the completion step always
+  // run: an iteration exceeds the budget by their cost, never by a query. RRT* bounded by
+  // iteration counts (a deterministic budget, or rrt_max_iterations) never reads the clock.
+  bool timed = false;  // set once the RRT* settings are known
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                               std::chrono::duration<double>(ctx.budget.time_s));
+  std::atomic<std::size_t> skipped_for_budget{0};
+  const auto budgetLeft = [&] { return !timed || std::chrono::steady_clock::now() < deadline; };
   const OccupancyMap& map = *ctx.map;
   PlanResult result;
   const bool global = config_.reachable_goals || config_.global_paths || config_.global_completion;
@@ -236,6 +248,7 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
   RrtStarConfig pc = config_.paths;
   // The caller's iteration budget bounds RRT* unless the planner's own setting does.
   if (pc.max_iterations == 0 && ctx.budget.max_iterations > 0) pc.max_iterations = static_cast<int>(ctx.budget.max_iterations);
+  timed = pc.max_iterations == 0;
   pc.goal_radius_m = 0.5 * ctx.camera.d_max_m;  // thesis §2.5.4: within d_max/2 of the goal
   pc.collision_radius_m = ctx.collision_radius_m;
   // RRT*'s extra try on the same tree serves goals it only approaches: with global paths those
@@ -252,7 +265,9 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
     RrtStarConfig rpc = pc;
     if (round == 1) {
       rpc.budget_s *= config_.retry_budget_factor;
-      if (rpc.max_iterations > 0) rpc.max_iterations = static_cast<int>(rpc.max_iterations * config_.retry_budget_factor);
+      // In double, clamped to RRT*'s limit: 1e8 iterations × a factor of 100 overflows an int.
+      if (rpc.max_iterations > 0)
+        rpc.max_iterations = static_cast<int>(std::min(rpc.max_iterations * config_.retry_budget_factor, 1e8));
     }
     const RrtStarPaths round_paths(map, *ctx.distance_field, rpc);
     result.evaluations.assign(goals.goals.size(), GoalEvaluation{});
@@ -267,6 +282,10 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
       const bool far = pose != FrontierReachability::kUnreached && config_.rrt_reach_m > 0.0 &&
                        reach_.frontierCost_m(map.linearIndex(gv)) > config_.rrt_reach_m;
       auto rrtStar = [&] {
+        if (!budgetLeft()) {
+          skipped_for_budget.fetch_add(1, std::memory_order_relaxed);
+          return;
+        }
         const PathResult pr = round_paths.plan(ctx.p_W, goals.goals[g].p_W, subSeed(ctx.seed, 2 * g + static_cast<std::size_t>(round)));
         if (pr.found && !pr.waypoints_W.empty()) {
           c.path = pr.waypoints_W;
@@ -288,6 +307,7 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
       if (far && c.path.empty()) rrtStar();  // no global path after all: RRT* as the thesis does
       if (!c.path.empty()) evaluate(c);
     });
+    result.queries_skipped_for_budget = skipped_for_budget.load();
     for (std::size_t g = 0; g < goals.goals.size(); ++g) {
       GoalEvaluation& ev = result.evaluations[g];
       ev.goal_W = goals.goals[g].p_W;
@@ -394,6 +414,10 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
       // space it cannot see from where it is (right above or under it).
       result.status = PlanResult::Status::kFailed;
       result.reason = "no path to any of the " + std::to_string(goals.goals.size()) + " goals (two RRT* rounds)";
+      if (result.queries_skipped_for_budget > 0)
+        result.reason += "; " + std::to_string(result.queries_skipped_for_budget) +
+                         " RRT* queries not started: the iteration's compute budget of " + std::to_string(ctx.budget.time_s) +
+                         " s was spent";
       return result;
     }
     result.status = PlanResult::Status::kExplorationComplete;
