@@ -76,6 +76,8 @@ voxplore_add_test(test_splat_planner voxplore::planning voxplore::sim_world voxp
 voxplore_add_test(test_reconstruction voxplore::recon voxplore::sim_eval voxplore::sim_sensors voxplore::sim_world)
 
 voxplore_add_test(test_report voxplore::sim_eval)
+voxplore_add_test(test_run_outputs voxplore::sim_eval yaml-cpp)
+target_compile_definitions(test_run_outputs PRIVATE VOXPLORE_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 voxplore_add_test(test_fuzz_inputs voxplore_fuzz_harnesses)
 target_compile_definitions(test_fuzz_inputs PRIVATE VOXPLORE_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz")
 voxplore_add_test(test_observable_volume voxplore::sim_eval voxplore::sim_world)
@@ -104,7 +106,7 @@ voxplore_cli_test(cli_report_without_runs fail "runs is required|runs: " ${sim_e
 # A scene box too large to map is refused before anything is allocated, naming the voxel
 # count, the bytes needed and the limit: the machine's memory, or an address-space limit.
 set(huge_scene ${CMAKE_CURRENT_SOURCE_DIR}/data/scenes/huge_box.yaml)
-voxplore_cli_test(cli_huge_box_refused fail "4500 x 4500 x 150 = 3037500000 voxels .29 bytes each in the run's grids.; the run needs about 88.4 GB; "
+voxplore_cli_test(cli_huge_box_refused fail "4500 x 4500 x 150 = 3037500000 voxels .30 bytes each in the run's grids.; the run needs about 91.4 GB; "
                   ${sim_exe} --scene ${huge_scene} --out ${cli_out}/huge)
 voxplore_cli_test(cli_huge_box_refused_under_ulimit fail "3037500000 voxels.*the address-space limit .ulimit -v. of 6 GB"
                   sh -c "ulimit -v 5859375 && exec \"$0\" --scene \"$1\" --out \"$2\"" ${sim_exe} ${huge_scene} ${cli_out}/huge)

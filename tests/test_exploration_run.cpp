@@ -237,6 +237,38 @@ TEST(ExplorationRun, ShortDeterministicRunReplaysExploresTheRoomAndWritesItsOutp
   for (const fs::path& p : {out_a, out_b, out_c}) fs::remove_all(p);
 }
 
+TEST(ExplorationRun, CoverageCountsOnlyWhatASensorObservedNotTheBodySphere) {
+  // The first seconds: take-off from the floor and the start of the turn. The body-sphere
+  // step marks the voxels around the vehicle free (under it, where the camera never looks):
+  // they are explored, not observed. Coverage and the observed column count only voxels a
+  // depth frame updated.
+  const Room room = smallRoom();
+  const ObservableVolume obs = computeObservableVolume(room.scene, room.mesh, room.scene.resolution_m);
+  ExplorationRunConfig c = deterministicConfig(1);
+  c.time_budget_s = 6.0;
+  c.reconstruction = false;
+  ExplorationRun run(room.scene, room.mesh, c, obs);
+  const ExplorationRunResult& r = run.run();
+  const OccupancyMap& map = run.map();
+  std::size_t known_observable = 0, sensed_observable = 0;
+  for (std::size_t i = 0; i < map.numVoxels(); ++i) {
+    if (!obs.mask[i] || map.voxel(i).state == VoxelState::kUnknown) continue;
+    ++known_observable;
+    sensed_observable += map.voxel(i).weight > 1 || map.voxel(i).state != VoxelState::kFree;
+  }
+  const double v = std::pow(map.resolution(), 3);
+  EXPECT_LT(r.observed_m3, static_cast<double>(known_observable) * v - 10 * v);  // the body's voxels are out
+  EXPECT_GE(r.observed_m3, static_cast<double>(sensed_observable) * v - 1e-9);  // what was seen is in
+  EXPECT_NEAR(r.coverage, r.observed_m3 / (static_cast<double>(obs.count) * v), 1e-12);
+  ASSERT_FALSE(r.volume.empty());
+  EXPECT_DOUBLE_EQ(r.volume.back().observed_m3, r.observed_m3);
+  EXPECT_GT(r.explored_m3, r.observed_m3);
+  // 90 % coverage is not reached in 6 s: no time to it.
+  EXPECT_LT(r.coverage, 0.9);
+  EXPECT_EQ(r.t90_s, -1.0);
+  EXPECT_NE(summaryJson(r).find("\"time_to_90_s\": null"), std::string::npos);
+}
+
 TEST(ExplorationRunConfig, OutOfRangeSettingsNameTheFieldAndTheRange) {
   auto error = [](auto edit) {
     ExplorationRunConfig c;

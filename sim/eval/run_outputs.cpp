@@ -38,15 +38,33 @@ std::string num(double x) {
   return buf;
 }
 
+// Every output is written to "<name>.tmp" and renamed over <name> once complete: a run that
+// fails (disk full, killed) leaves the previous file or none, never half of one.
+std::filesystem::path tmpOf(const std::filesystem::path& p) { return p.string() + ".tmp"; }
+
+void commit(const std::filesystem::path& p) {
+  std::error_code ec;
+  std::filesystem::rename(tmpOf(p), p, ec);
+  if (ec) {
+    std::filesystem::remove(tmpOf(p), ec);
+    throw Error("writing " + p.string() + " failed: cannot rename its temporary file");
+  }
+}
+
 std::ofstream openOut(const std::filesystem::path& p) {
-  std::ofstream f(p);
+  std::ofstream f(tmpOf(p));
   if (!f) throw Error("cannot write " + p.string());
   return f;
 }
 
 void closeOut(std::ofstream& f, const std::filesystem::path& p) {
   f.close();
-  if (!f) throw Error("writing " + p.string() + " failed");
+  if (!f) {
+    std::error_code ec;
+    std::filesystem::remove(tmpOf(p), ec);
+    throw Error("writing " + p.string() + " failed");
+  }
+  commit(p);
 }
 
 }  // namespace
@@ -65,9 +83,10 @@ std::string summaryJson(const ExplorationRunResult& r) {
   o << "  \"observable_m3\": " << num(r.observable_m3) << ",\n";
   o << "  \"observed_m3\": " << num(r.observed_m3) << ",\n";
   o << "  \"coverage\": " << num(r.coverage) << ",\n";
-  o << "  \"time_to_90_s\": " << num(r.t90_s) << ",\n";
-  o << "  \"time_to_95_s\": " << num(r.t95_s) << ",\n";
-  o << "  \"time_to_99_s\": " << num(r.t99_s) << ",\n";
+  const auto reached = [](double t) { return t >= 0.0 ? num(t) : std::string("null"); };
+  o << "  \"time_to_90_s\": " << reached(r.t90_s) << ",\n";
+  o << "  \"time_to_95_s\": " << reached(r.t95_s) << ",\n";
+  o << "  \"time_to_99_s\": " << reached(r.t99_s) << ",\n";
   o << "  \"distance_flown_m\": " << num(r.distance_flown_m) << ",\n";
   o << "  \"planner_iterations\": " << r.iterations << ",\n";
   o << "  \"frontiers_at_end\": " << r.frontiers_at_end << ",\n";
@@ -176,9 +195,14 @@ void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, con
     }
     closeOut(f, p);
   }
-  if (reconstruction) writeMeshPly(reconstruction->extractMesh(), (dir / "reconstruction.ply").string());
-  saveMap(map, (dir / "map.vxm").string());
-  writeVoxelsPly(map, VoxelSelection::kOccupied, (dir / "occupied.ply").string());
+  if (reconstruction) {
+    writeMeshPly(reconstruction->extractMesh(), tmpOf(dir / "reconstruction.ply").string());
+    commit(dir / "reconstruction.ply");
+  }
+  saveMap(map, tmpOf(dir / "map.vxm").string());
+  commit(dir / "map.vxm");
+  writeVoxelsPly(map, VoxelSelection::kOccupied, tmpOf(dir / "occupied.ply").string());
+  commit(dir / "occupied.ply");
 }
 
 }  // namespace voxplore::sim

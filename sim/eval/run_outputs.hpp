@@ -63,11 +63,12 @@ struct ExplorationRunResult {
   double sim_duration_s = 0.0;
   double explored_m3 = 0.0;        ///< known (free + occupied) volume of the final map
   double observable_m3 = 0.0;      ///< see ObservableVolume
-  double observed_m3 = 0.0;        ///< known voxels of the final map that are observable
+  double observed_m3 = 0.0;        ///< observable voxels of the final map a sensor observed (not only the body-sphere step)
   double coverage = 0.0;           ///< observed / observable, in [0, 1]
   double distance_flown_m = 0.0;
-  /// Sim time at which explored volume first reached 90 / 95 / 99 % of its final value.
-  double t90_s = 0.0, t95_s = 0.0, t99_s = 0.0;
+  /// Sim time at which the coverage (observed / observable) first reached 90 / 95 / 99 %;
+  /// -1 if it never did.
+  double t90_s = -1.0, t95_s = -1.0, t99_s = -1.0;
   std::size_t depth_frames = 0;
   /// Depth readings the noise model pushed to or past the range (or to zero or below):
   /// invalid, dropped by the integrator (DepthNoise::lastOutOfRange), over every frame.

@@ -53,6 +53,10 @@ struct ExplorationRun::Impl {
   std::unique_ptr<ExplorationPlanner> planner;
   Mission mission;
   ExplorationRunResult result;
+  /// Voxels the body-sphere step marked free before any sensor saw them: known, not
+  /// observed, until a depth frame updates them (their weight then exceeds the step's 1).
+  std::vector<std::uint8_t> body_cleared;
+  std::vector<std::size_t> cleared_now;
 
   // The planner's answer, delivered to the mission once its charged compute time has elapsed.
   bool thinking = false;
@@ -88,6 +92,7 @@ struct ExplorationRun::Impl {
     if (observable.dims[0] != map.dims().x() || observable.dims[1] != map.dims().y() ||
         observable.dims[2] != map.dims().z() || observable.mask.size() != map.numVoxels())
       throw InvalidArgument("observable volume of scene '" + scene.name + "' is on another grid than its map");
+    body_cleared.assign(map.numVoxels(), 0);
   }
 
   double dt() const { return 1.0 / cfg.dynamics_rate_hz; }
@@ -104,12 +109,14 @@ struct ExplorationRun::Impl {
     return r;
   }
 
-  /// Known voxels of the map that are observable, m³.
+  /// Voxels of the map a sensor observed that are observable, m³: known voxels, less those
+  /// only the body-sphere step made known.
   double observedM3() const {
     const OccupancyMap& map = mapper.map();
     std::size_t n = 0;
     const std::vector<Voxel>& v = map.voxels();
-    for (std::size_t i = 0; i < v.size(); ++i) n += observable.mask[i] & (v[i].state != VoxelState::kUnknown);
+    for (std::size_t i = 0; i < v.size(); ++i)
+      n += observable.mask[i] & (v[i].state != VoxelState::kUnknown) & (!body_cleared[i] | (v[i].weight > 1));
     const double r = map.resolution();
     return static_cast<double>(n) * r * r * r;
   }
@@ -263,7 +270,9 @@ struct ExplorationRun::Impl {
       T_WB_true.translation() = s.p_W;
       if (k % odo_every == 0) {
         T_WB_est = odometry_noise.apply(T_WB_true);
-        mapper.clearSphere(T_WB_est.translation(), params.collision_radius_m);
+        cleared_now.clear();
+        mapper.clearSphere(T_WB_est.translation(), params.collision_radius_m, &cleared_now);
+        for (const std::size_t i : cleared_now) body_cleared[i] = 1;
         result.distance_flown_m += (s.p_W - last_p).norm();
         last_p = s.p_W;
         PoseSample ps;
@@ -341,10 +350,13 @@ struct ExplorationRun::Impl {
       result.collision_p_W = quad.contacts().front().p_W;
       result.collision_t_s = quad.contacts().front().t_s;
     }
+    // Times to a coverage of the observable volume (observed / observable, as `coverage`);
+    // -1 (null in summary.json) when the run never reached it.
+    const double observable_voxels_m3 = static_cast<double>(observable.count) * std::pow(map.resolution(), 3);
     auto timeTo = [&](double fraction) {
       for (const VolumeSample& v : result.volume)
-        if (v.explored_m3 >= fraction * result.explored_m3) return v.t_s;
-      return t_end;
+        if (v.observed_m3 >= fraction * observable_voxels_m3) return v.t_s;
+      return -1.0;
     };
     result.t90_s = timeTo(0.90);
     result.t95_s = timeTo(0.95);
@@ -383,7 +395,8 @@ RunMemoryEstimate estimateRunMemory(const Scene& scene, const TriangleMesh& mesh
                       + 2 * sizeof(float)                     // distance field + its int32 solve box
                       + 2 * sizeof(std::uint32_t) + 2 + 1     // reachability: pose and access steps, class,
                                                               // traversed, six bit sets (6 bits, rounded up)
-                      + 2;                                    // observable volume: observable and pose masks
+                      + 2                                     // observable volume: observable and pose masks
+                      + 1;                                    // voxels only the body-sphere step made known
   // Vertices and triangles (12 bytes each), about as much again for the ray-tracing
   // structure; 256 MB for the libraries, the thread stacks and the allocator.
   const std::uint64_t mesh_bytes = 2 * (12 * mesh.vertices.size() + 12 * mesh.triangles.size());

@@ -32,8 +32,9 @@ IntegrationStats Mapper::integrate(const DepthImage& depth, const Transform& T_W
   return integrator_.integrate(depth, T_WC, map_);
 }
 
-void Mapper::clearSphere(const Vec3& p_W, double radius_m) {
-  if (!p_W.allFinite() || !(radius_m > 0.0)) return;
+std::size_t Mapper::clearSphere(const Vec3& p_W, double radius_m, std::vector<std::size_t>* cleared) {
+  if (!p_W.allFinite() || !(radius_m > 0.0)) return 0;
+  std::size_t n = 0;
   const double r = radius_m;
   const Index3 lo = map_.voxelAt(p_W - Vec3::Constant(r));
   const Index3 hi = map_.voxelAt(p_W + Vec3::Constant(r));
@@ -43,9 +44,13 @@ void Mapper::clearSphere(const Vec3& p_W, double radius_m) {
         const Index3 c(x, y, z);
         if ((map_.voxelCenter_W(c) - p_W).norm() > r) continue;
         const std::size_t i = map_.linearIndex(c);
-        if (map_.voxel(i).state == VoxelState::kUnknown) map_.fuse(i, 1.0f, 1);
+        if (map_.voxel(i).state != VoxelState::kUnknown) continue;
+        map_.fuse(i, 1.0f, 1);
+        ++n;
+        if (cleared) cleared->push_back(i);
       }
   map_.commitUpdate();
+  return n;
 }
 
 bool Mapper::refreshIfDue(TimeNs t) {

@@ -4,6 +4,8 @@
 // clock: the caller passes the time of each call.
 #pragma once
 
+#include <vector>
+
 #include "voxplore/core/camera.hpp"
 #include "voxplore/core/depth_image.hpp"
 #include "voxplore/core/depth_integrator.hpp"
@@ -38,8 +40,9 @@ class Mapper {
   /// measurement overrides them, and commits. The camera never sees right above or under
   /// the vehicle; only the body, not the planner's margin, is cleared, so that cleared space
   /// never lets a later plan go lower (decision "space around the vehicle"). A non-finite
-  /// position clears nothing.
-  void clearSphere(const Vec3& p_W, double radius_m);
+  /// position clears nothing. Returns how many voxels it marked; their indices are appended
+  /// to `cleared` when given (they are known but were not seen: coverage must not count them).
+  std::size_t clearSphere(const Vec3& p_W, double radius_m, std::vector<std::size_t>* cleared = nullptr);
 
   /// Refreshes the distance field if t has reached the next multiple of the period since
   /// the previous periodic refresh (the first call always refreshes). Returns whether it did.

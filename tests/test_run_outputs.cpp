@@ -1,0 +1,145 @@
+// The run outputs against their schema, docs/outputs.md: every key of summary.json and
+// timing.json and every CSV column is documented there, in the order written, and every
+// documented key is written when its condition holds.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sim/eval/run_outputs.hpp"
+#include "voxplore/core/occupancy_map.hpp"
+
+using namespace voxplore;
+using namespace voxplore::sim;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Field {
+  std::string name;
+  std::string when;
+};
+
+/// The tables of docs/outputs.md: file name → its keys or columns with their condition.
+std::map<std::string, std::vector<Field>> schema() {
+  std::ifstream f(std::string(VOXPLORE_DOCS_DIR) + "/outputs.md");
+  EXPECT_TRUE(f) << "docs/outputs.md not found";
+  std::map<std::string, std::vector<Field>> out;
+  std::string line, file;
+  while (std::getline(f, line)) {
+    if (line.rfind("## ", 0) == 0) {
+      file = line.substr(3);
+      continue;
+    }
+    // | `name` | when | unit | definition |
+    if (file.empty() || line.rfind("| `", 0) != 0) continue;
+    const std::size_t end = line.find('`', 3);
+    const std::size_t bar = line.find('|', end);
+    const std::size_t bar2 = line.find('|', bar + 1);
+    std::string when = line.substr(bar + 1, bar2 - bar - 1);
+    when.erase(0, when.find_first_not_of(' '));
+    when.erase(when.find_last_not_of(' ') + 1);
+    out[file].push_back({line.substr(3, end - 3), when});
+  }
+  return out;
+}
+
+std::vector<std::string> expected(const std::vector<Field>& fields, const std::vector<std::string>& conditions) {
+  std::vector<std::string> names;
+  for (const Field& f : fields)
+    for (const std::string& c : conditions)
+      if (f.when == c) names.push_back(f.name);
+  return names;
+}
+
+/// Keys in file order, nested maps as parent.child.
+void flatten(const YAML::Node& n, const std::string& prefix, std::vector<std::string>* keys) {
+  for (const auto& kv : n) {
+    const std::string k = prefix + kv.first.as<std::string>();
+    if (kv.second.IsMap()) flatten(kv.second, k + ".", keys);
+    else keys->push_back(k);
+  }
+}
+
+std::vector<std::string> jsonKeys(const fs::path& p) {
+  std::vector<std::string> keys;
+  flatten(YAML::LoadFile(p.string()), "", &keys);
+  return keys;
+}
+
+std::vector<std::string> csvHeader(const fs::path& p) {
+  std::ifstream f(p);
+  std::string line, col;
+  std::getline(f, line);
+  std::vector<std::string> cols;
+  std::stringstream ss(line);
+  while (std::getline(ss, col, ',')) cols.push_back(col);
+  return cols;
+}
+
+ExplorationRunResult result(bool deterministic, bool collided, bool scored) {
+  ExplorationRunResult r;
+  r.scene = "room";
+  r.planner = "splat";
+  r.seed = 3;
+  r.deterministic = deterministic;
+  r.time_budget_s = 100.0;
+  r.sim_duration_s = 80.0;
+  r.end_reason = collided ? "collision" : "exploration complete";
+  r.t90_s = 40.0;
+  r.t95_s = 55.0;
+  r.volume.push_back({0.0, 0.0, 0.0, 0.0});
+  r.iteration_log.push_back(IterationRecord{});
+  r.poses.push_back(PoseSample{});
+  if (collided) r.collisions = 1;
+  if (scored) {
+    r.scored = true;
+    r.recall.push_back(RecallSample{});
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST(RunOutputs, FilesMatchTheSchemaInDocsOutputsMd) {
+  const auto docs = schema();
+  for (const char* f : {"summary.json", "timing.json", "volume.csv", "iterations.csv", "trajectory.csv", "recall.csv"})
+    ASSERT_TRUE(docs.count(f)) << f << " has no table in docs/outputs.md";
+  MapConfig mc;
+  mc.box_max_W = Vec3(1, 1, 1);
+  mc.resolution_m = 0.2;
+  const OccupancyMap map(mc);
+  const fs::path dir = fs::temp_directory_path() / "voxplore_test_run_outputs";
+  struct Case {
+    bool deterministic, collided, scored;
+    std::vector<std::string> conditions;
+  };
+  for (const Case& c : {Case{false, true, true, {"always", "collision", "scored", "measured"}},
+                        Case{true, false, false, {"always"}}, Case{false, false, true, {"always", "scored", "measured"}}}) {
+    fs::remove_all(dir);
+    writeRunOutputs(result(c.deterministic, c.collided, c.scored), map, dir.string());
+    SCOPED_TRACE("deterministic " + std::to_string(c.deterministic) + ", collided " + std::to_string(c.collided) +
+                 ", scored " + std::to_string(c.scored));
+    // The order of the conditions does not matter for the keys: the file order is the table's.
+    std::vector<std::string> want;
+    for (const Field& f : docs.at("summary.json"))
+      if (std::find(c.conditions.begin(), c.conditions.end(), f.when) != c.conditions.end()) want.push_back(f.name);
+    EXPECT_EQ(jsonKeys(dir / "summary.json"), want);
+    EXPECT_EQ(jsonKeys(dir / "timing.json"), expected(docs.at("timing.json"), {"always"}));
+    for (const char* csv : {"volume.csv", "iterations.csv", "trajectory.csv", "recall.csv"})
+      EXPECT_EQ(csvHeader(dir / csv), expected(docs.at(csv), {"always"})) << csv;
+    // Written through temporary files, none left behind.
+    for (const auto& e : fs::directory_iterator(dir)) EXPECT_NE(e.path().extension(), ".tmp") << e.path();
+    // A coverage never reached is null, not a time.
+    const YAML::Node s = YAML::LoadFile((dir / "summary.json").string());
+    EXPECT_EQ(s["time_to_90_s"].as<double>(), 40.0);
+    EXPECT_TRUE(s["time_to_99_s"].IsNull());
+  }
+  fs::remove_all(dir);
+}
