@@ -108,6 +108,9 @@ voxplore_cli_test(cli_report_without_runs fail "runs is required|runs: " ${sim_e
 set(huge_scene ${CMAKE_CURRENT_SOURCE_DIR}/data/scenes/huge_box.yaml)
 voxplore_cli_test(cli_huge_box_refused fail "4500 x 4500 x 150 = 3037500000 voxels .30 bytes each in the run's grids.; the run needs about 91.4 GB; "
                   ${sim_exe} --scene ${huge_scene} --out ${cli_out}/huge)
+# A budget of 1e6 s with a 1 ms volume period would log 10⁹ samples: refused up front too.
+voxplore_cli_test(cli_huge_log_refused fail "and [0-9.]+ GB of time series; the run needs about"
+                  ${sim_exe} --scene test_room --config ${CMAKE_CURRENT_SOURCE_DIR}/data/huge_log.yaml --out ${cli_out}/huge_log)
 voxplore_cli_test(cli_huge_box_refused_under_ulimit fail "3037500000 voxels.*the address-space limit .ulimit -v. of 6 GB"
                   sh -c "ulimit -v 5859375 && exec \"$0\" --scene \"$1\" --out \"$2\"" ${sim_exe} ${huge_scene} ${cli_out}/huge)
 # Out of memory past the grid check (the ground truth of the MAZE under 500 MB) is an error

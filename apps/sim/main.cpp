@@ -201,7 +201,7 @@ int main(int argc, char** argv) {
       return 2;
     }
 
-    sim::checkRunMemory(scene, mesh);  // before any grid is allocated
+    sim::checkRunMemory(scene, mesh, cfg);  // before any grid is allocated
     const sim::ObservableVolume obs = sim::computeObservableVolume(
         scene, mesh, scene.resolution_m,
         sim::ObservabilityModel::of(scene, scene.collision_radius_m + cfg.planning_margin_voxels * scene.resolution_m +

@@ -383,7 +383,7 @@ struct ExplorationRun::Impl {
   }
 };
 
-RunMemoryEstimate estimateRunMemory(const Scene& scene, const TriangleMesh& mesh) {
+RunMemoryEstimate estimateRunMemory(const Scene& scene, const TriangleMesh& mesh, const ExplorationRunConfig& config) {
   RunMemoryEstimate e;
   e.voxels = 1;
   for (int a = 0; a < 3; ++a) {
@@ -400,12 +400,17 @@ RunMemoryEstimate estimateRunMemory(const Scene& scene, const TriangleMesh& mesh
   // Vertices and triangles (12 bytes each), about as much again for the ray-tracing
   // structure; 256 MB for the libraries, the thread stacks and the allocator.
   const std::uint64_t mesh_bytes = 2 * (12 * mesh.vertices.size() + 12 * mesh.triangles.size());
-  e.bytes = e.voxels * e.bytes_per_voxel + mesh_bytes + (256ull << 20);
+  const double budget = config.time_budget_s > 0.0 ? config.time_budget_s : scene.time_budget_s;
+  const double samples = budget / config.volume_period_s * sizeof(VolumeSample) +
+                         budget * config.odometry_rate_hz * sizeof(PoseSample) +
+                         (config.reconstruction ? budget / config.recall_period_s * sizeof(RecallSample) : 0.0);
+  e.log_bytes = static_cast<std::uint64_t>(std::min(samples, 1e18));
+  e.bytes = e.voxels * e.bytes_per_voxel + e.log_bytes + mesh_bytes + (256ull << 20);
   return e;
 }
 
-void checkRunMemory(const Scene& scene, const TriangleMesh& mesh) {
-  const RunMemoryEstimate e = estimateRunMemory(scene, mesh);
+void checkRunMemory(const Scene& scene, const TriangleMesh& mesh, const ExplorationRunConfig& config) {
+  const RunMemoryEstimate e = estimateRunMemory(scene, mesh, config);
   std::ostringstream grid;
   const Vec3 size = scene.box.max_W - scene.box.min_W;
   grid << "scene '" << scene.name << "': box " << size.x() << " x " << size.y() << " x " << size.z() << " m at "
@@ -421,13 +426,14 @@ void checkRunMemory(const Scene& scene, const TriangleMesh& mesh) {
     throw InvalidArgument(grid.str() + ": " + err.what());
   }
   grid << " (" << e.bytes_per_voxel << " bytes each in the run's grids)";
+  if (e.log_bytes > (1ull << 30)) grid << " and " << formatBytes(e.log_bytes) << " of time series";
   requireMemory(grid.str() + "; the run", e.bytes);
 }
 
 ExplorationRun::ExplorationRun(const Scene& scene, const TriangleMesh& mesh, const ExplorationRunConfig& config,
                                const ObservableVolume& observable, const GroundTruth* ground_truth) {
   config.validate();
-  checkRunMemory(scene, mesh);
+  checkRunMemory(scene, mesh, config);
   impl_ = std::make_unique<Impl>(scene, mesh, config, observable, ground_truth);
 }
 

@@ -44,20 +44,23 @@ struct RunMemoryEstimate {
   std::array<std::int64_t, 3> dims{};  ///< voxels per axis of the map grid
   std::uint64_t voxels = 0;
   std::uint64_t bytes_per_voxel = 0;   ///< of every grid the run holds over the map's voxels
-  std::uint64_t bytes = 0;             ///< grids + mesh + fixed overhead
+  std::uint64_t log_bytes = 0;         ///< the time series the run keeps (volume, poses, recall)
+  std::uint64_t bytes = 0;             ///< grids + logs + mesh + fixed overhead
 };
 
 /// The grids of a run over the map's voxels: the occupancy map, the distance field and its
 /// solve box, the planner's reachability (steps, classes, bit sets) and the observable
 /// volume's masks; plus the scene mesh and its ray-tracing structure, plus a fixed overhead
 /// (libraries, thread stacks). The reconstruction, which grows with the surface seen rather
-/// than the box, is not included.
-RunMemoryEstimate estimateRunMemory(const Scene& scene, const TriangleMesh& mesh);
+/// than the box, is not included. The logs grow with the budget (the scene's, or the
+/// config's) over their periods: a million-second budget at 100 Hz odometry is 10⁸ poses.
+RunMemoryEstimate estimateRunMemory(const Scene& scene, const TriangleMesh& mesh,
+                                    const ExplorationRunConfig& config = {});
 
 /// Throws ResourceError naming the box, the resolution, the voxel count, the bytes needed
 /// and the limit (memoryLimit()) when the run would not fit; InvalidArgument when the grid
 /// exceeds the map's per-axis or total voxel limits.
-void checkRunMemory(const Scene& scene, const TriangleMesh& mesh);
+void checkRunMemory(const Scene& scene, const TriangleMesh& mesh, const ExplorationRunConfig& config = {});
 
 /// One run. Construct, call run() once, then read the result and the final map.
 class ExplorationRun {
