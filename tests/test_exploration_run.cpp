@@ -396,3 +396,40 @@ TEST(ExplorationRun, EveryRoomOfATwoStoreyBuildingIsEnteredAndTheThesisPlannerSt
   EXPECT_EQ(off.result.reachable_frontiers_at_end, -1);  // the thesis planner does not know
   EXPECT_FALSE(off.closet_entered);
 }
+
+TEST(ExplorationRun, TheEstimatedStateIsTheTrueOneThroughTheOdometryErrorWithItsRates) {
+  // A vehicle moving and turning, an error that drifts and turns: the reported velocity and
+  // body rates are the derivatives of the reported pose (central differences over ±1 µs).
+  const auto truthAt = [](double t) {
+    MultirotorState x;
+    x.p_W = Vec3(1.0 + 0.8 * t, -2.0 + 0.3 * t * t, 1.5 + 0.1 * std::sin(t));
+    x.v_W = Vec3(0.8, 0.6 * t, 0.1 * std::cos(t));
+    const Vec3 w_B(0.2, -0.1, 0.7);
+    x.R_WB = Eigen::AngleAxisd(t * w_B.norm(), w_B.normalized()).toRotationMatrix();
+    x.omega_B = w_B;
+    return x;
+  };
+  const Vec3 e_rate(0.01, -0.02, 0.005), w_E(0.0, 0.003, -0.004);
+  const auto errorAt = [&](double t) {
+    OdometryError e;
+    e.R_E = Eigen::AngleAxisd(t * w_E.norm(), w_E.normalized()).toRotationMatrix() *
+            Eigen::AngleAxisd(0.02, Vec3::UnitZ()).toRotationMatrix();
+    e.e_W = Vec3(0.02, 0.01, -0.01) + e_rate * t;
+    e.e_rate_W = e_rate;
+    e.omega_E_W = w_E;
+    return e;
+  };
+  const double t = 2.0, h = 1e-6;
+  const MultirotorState est = estimatedState(truthAt(t), errorAt(t));
+  const MultirotorState a = estimatedState(truthAt(t - h), errorAt(t - h));
+  const MultirotorState b = estimatedState(truthAt(t + h), errorAt(t + h));
+  const Vec3 v_fd = (b.p_W - a.p_W) / (2 * h);
+  EXPECT_LT((est.v_W - v_fd).norm(), 1e-6) << est.v_W.transpose() << " vs " << v_fd.transpose();
+  // Body rates: R^T Ṙ = [ω_B]×.
+  const Mat3 dR = (b.R_WB - a.R_WB) / (2 * h);
+  const Mat3 W = est.R_WB.transpose() * dR;
+  const Vec3 w_fd(W(2, 1), W(0, 2), W(1, 0));
+  EXPECT_LT((est.omega_B - w_fd).norm(), 1e-6) << est.omega_B.transpose() << " vs " << w_fd.transpose();
+  // The error is felt: not the true velocity.
+  EXPECT_GT((est.v_W - truthAt(t).v_W).norm(), 0.01);
+}

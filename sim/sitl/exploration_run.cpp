@@ -201,9 +201,12 @@ struct ExplorationRun::Impl {
   /// answer reaches the mission after the charged time (measured, or modelled in
   /// deterministic mode).
   void think(std::int64_t k, const PlanningRequest& request) {
-    mapper.refreshNow();  // the planner sees the map of now
-    const PlanningContext ctx = mission.planningContext(request, mapper);
+    // Charged from here: the distance-field refresh that lets the planner see the map of now
+    // is on the planning path (the periodic refreshes in flight belong to the mapping, which
+    // runs beside the flight on the vehicle and is not charged).
     const Clock::time_point t0 = Clock::now();
+    mapper.refreshNow();
+    const PlanningContext ctx = mission.planningContext(request, mapper);
     pending = planner->plan(ctx);
     const double compute_s = secondsSince(t0);
     const double charged = cfg.deterministic ? cfg.modelled_planning_time_s : compute_s;
@@ -259,6 +262,13 @@ struct ExplorationRun::Impl {
     beginMission();
     DepthImage ideal, noisy;
     Transform T_WB_est = Transform::Identity();
+    // The odometry's error, T_WB_est = E · T_WB_true with E = (R_E, e_W), and its rates over
+    // the last odometry period: the estimated velocity and body rates are the true ones seen
+    // through the same error, as an estimator whose pose drifts that way reports them.
+    Mat3 R_E = Mat3::Identity();
+    Vec3 e_W = Vec3::Zero(), e_rate_W = Vec3::Zero(), omega_E_W = Vec3::Zero();
+    bool have_error = false;
+    const double odo_period_s = static_cast<double>(odo_every) * dt;
     Vec3 last_p = quad.state().p_W;
     double next_progress_wall = 1.0;
     std::int64_t k = 0;
@@ -270,6 +280,16 @@ struct ExplorationRun::Impl {
       T_WB_true.translation() = s.p_W;
       if (k % odo_every == 0) {
         T_WB_est = odometry_noise.apply(T_WB_true);
+        const Mat3 R_E_now = T_WB_est.linear() * s.R_WB.transpose();
+        const Vec3 e_now = T_WB_est.translation() - R_E_now * s.p_W;
+        if (have_error) {
+          e_rate_W = (e_now - e_W) / odo_period_s;
+          const Eigen::AngleAxisd d(R_E_now * R_E.transpose());  // rotation of the error over the period
+          omega_E_W = d.axis() * (d.angle() / odo_period_s);
+        }
+        R_E = R_E_now;
+        e_W = e_now;
+        have_error = true;
         cleared_now.clear();
         mapper.clearSphere(T_WB_est.translation(), params.collision_radius_m, &cleared_now);
         for (const std::size_t i : cleared_now) body_cleared[i] = 1;
@@ -311,6 +331,9 @@ struct ExplorationRun::Impl {
 
       MultirotorState ctrl_state = s.multirotor();
       if (cfg.control_on_odometry) {
+        // The full estimated state: position and attitude of the last odometry sample, the
+        // velocity and body rates of now through its error.
+        ctrl_state = estimatedState(s.multirotor(), OdometryError{R_E, e_W, e_rate_W, omega_E_W});
         ctrl_state.p_W = T_WB_est.translation();
         ctrl_state.R_WB = T_WB_est.linear();
       }
@@ -382,6 +405,17 @@ struct ExplorationRun::Impl {
       progress(RunProgress{t_end, result.explored_m3, result.coverage, result.real_time_factor, "done"});
   }
 };
+
+MultirotorState estimatedState(const MultirotorState& truth, const OdometryError& err) {
+  MultirotorState est;
+  est.p_W = err.R_E * truth.p_W + err.e_W;
+  est.R_WB = err.R_E * truth.R_WB;
+  // d/dt (R_E p + e) = ω_E × (R_E p) + R_E v + ė; ω of R_E R: ω_E + R_E ω.
+  est.v_W = err.R_E * truth.v_W + err.e_rate_W + err.omega_E_W.cross(err.R_E * truth.p_W);
+  const Vec3 omega_W = err.R_E * (truth.R_WB * truth.omega_B) + err.omega_E_W;
+  est.omega_B = est.R_WB.transpose() * omega_W;
+  return est;
+}
 
 RunMemoryEstimate estimateRunMemory(const Scene& scene, const TriangleMesh& mesh, const ExplorationRunConfig& config) {
   RunMemoryEstimate e;

@@ -24,6 +24,7 @@
 #include "sim/eval/run_outputs.hpp"
 #include "sim/sitl/run_config.hpp"
 #include "sim/world/scene.hpp"
+#include "voxplore/control/controller.hpp"
 #include "voxplore/core/occupancy_map.hpp"
 #include "voxplore/recon/reconstruction_tsdf.hpp"
 
@@ -38,6 +39,19 @@ struct RunProgress {
   std::string phase;
 };
 using ProgressCallback = std::function<void(const RunProgress&)>;
+
+/// The odometry's error as a world-frame transform E: T_WB_est = E · T_WB_true, with
+/// E = (R_E, e_W), and its rates (ė, and ω_E, the angular velocity of R_E in W).
+struct OdometryError {
+  Mat3 R_E = Mat3::Identity();
+  Vec3 e_W = Vec3::Zero();
+  Vec3 e_rate_W = Vec3::Zero();
+  Vec3 omega_E_W = Vec3::Zero();
+};
+
+/// The state an estimator with that error reports (`--control-on-odometry`): position and
+/// attitude through E, and their exact time derivatives, velocity and body rates.
+MultirotorState estimatedState(const MultirotorState& truth, const OdometryError& err);
 
 /// What a run of a scene needs in memory, estimated before anything is allocated.
 struct RunMemoryEstimate {
