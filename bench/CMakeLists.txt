@@ -16,7 +16,7 @@ voxplore_set_warnings(bench_lattice)
 
 
 add_executable(bench_planner bench_planner.cpp)
-target_link_libraries(bench_planner PRIVATE voxplore::planning voxplore::sim_world voxplore::sim_sensors)
+target_link_libraries(bench_planner PRIVATE voxplore::planning voxplore::mission voxplore::sim_world voxplore::sim_sensors)
 voxplore_set_warnings(bench_planner)
 
 find_package(embree 3 REQUIRED)

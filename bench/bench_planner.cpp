@@ -1,9 +1,11 @@
 // Planner speed.
 //
-//   bench_planner
+//   bench_planner [ITERATIONS_CSV]
 //
-// Prints iteration_ms_median (one full SplatPlanner iteration with 20 goals, one thread, on
-// map snapshots of a 20 × 20 × 2.5 m maze explored early / mid / late) and
+// Prints iteration_ms_median (one full SplatPlanner iteration, default settings, on map
+// snapshots of a 20 × 20 × 2.5 m maze explored early / mid / late, planned with the
+// closed loop's clearance: collision radius 0.3 m plus the mission's planning margin of 1.5
+// voxels and 3 cm of tracking margin) and
 // trajectory_ms_median_10seg (a feasible minimum-snap trajectory through 10 waypoints of an
 // RRT*-like path: segments of 0.5–2.5 m with turns, yaws changing, limits v 1.5 m/s,
 // a 2.5 m/s², yaw rate π/2), then informative lines.
@@ -11,12 +13,15 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "maze_snapshot.hpp"
+#include "voxplore/mission/mission.hpp"
 #include "voxplore/planning/min_snap_trajectory.hpp"
 #include "voxplore/planning/planners/splat_planner.hpp"
 
@@ -34,7 +39,11 @@ double iterationMedian(double fraction, std::size_t* evaluated, double* explored
   ctx.map = &map;
   ctx.distance_field = &edf;
   ctx.p_W = p_W;
-  SplatPlanner planner;  // thesis settings: 20 goals, 5 ms RRT* per goal
+  // The clearance the closed loop plans with (MissionConfig defaults: 0.3 m radius, 1.5 voxels
+  // of planning margin, 3 cm of tracking margin).
+  const MissionConfig mission;
+  ctx.collision_radius_m = mission.collision_radius_m + mission.planningMargin(map.resolution());
+  SplatPlanner planner;  // default settings: 20 goals, 5 ms RRT* per goal, global search
   std::vector<double> ms;
   for (int rep = 0; rep < 5; ++rep) {
     ctx.seed = static_cast<std::uint64_t>(rep);
@@ -47,9 +56,33 @@ double iterationMedian(double fraction, std::size_t* evaluated, double* explored
   std::sort(ms.begin(), ms.end());
   return ms[ms.size() / 2];
 }
+
+/// compute_ms of every row of an iterations.csv (empty if unreadable).
+std::vector<double> computeMs(const std::string& path) {
+  std::ifstream f(path);
+  std::string line;
+  std::vector<double> ms;
+  if (!std::getline(f, line) || line.rfind("t_s,compute_ms,", 0) != 0) return ms;
+  while (std::getline(f, line)) {
+    std::stringstream ss(line);
+    std::string t, c;
+    if (std::getline(ss, t, ',') && std::getline(ss, c, ',')) ms.push_back(std::stod(c));
+  }
+  return ms;
+}
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  std::vector<double> closed_loop;
+  if (argc > 1) {
+    closed_loop = computeMs(argv[1]);
+    if (closed_loop.empty() || closed_loop.back() <= 0.0) {
+      std::fprintf(stderr, "bench_planner: %s is not the iterations.csv of a measured run (deterministic runs "
+                           "leave compute_ms at 0)\n", argv[1]);
+      return 2;
+    }
+    std::sort(closed_loop.begin(), closed_loop.end());
+  }
   std::vector<double> iteration;
   std::vector<std::string> notes;
   for (double f : {0.1, 0.4, 0.8}) {
@@ -98,6 +131,11 @@ int main() {
   std::printf("trajectories: 200 of 10 waypoint segments (%.1f polynomial segments on average after splitting), "
               "p90 %.3f ms, duration / straight-line trapezoidal bound %.2f\n",
               static_cast<double>(segments) / 200, ms[ms.size() * 9 / 10], total_time / total_bound);
+  if (!closed_loop.empty()) {
+    std::printf("closed_loop_iteration_ms_median: %.1f\n", closed_loop[closed_loop.size() / 2]);
+    std::printf("closed_loop_iteration_ms_p90: %.1f\n", closed_loop[closed_loop.size() * 9 / 10]);
+    std::printf("closed_loop_iterations: %zu, max %.1f ms\n", closed_loop.size(), closed_loop.back());
+  }
   for (const std::string& n : notes) std::printf("%s\n", n.c_str());
   return 0;
 }

@@ -9,8 +9,10 @@
 //    poses visiting the cell centres in serpentine order at 1.2 m, yaw turning 50° per frame,
 //    elevation within ±0.15 rad. Each frame's time is the fastest of R passes over the path
 //    (this machine is shared; the minimum is the repeatable figure); the figure is the median
-//    frame. The reference is timed like render(): it generates the 270 k rays of the frame,
-//    calls rtcIntersect1M once (RTC_INTERSECT_CONTEXT_FLAG_COHERENT) and writes the image.
+//    frame. The reference is timed like render(): it generates the rays of a 32 × 32 pixel
+//    tile, calls rtcIntersect1M on them (RTC_INTERSECT_CONTEXT_FLAG_COHERENT), writes the
+//    tile's pixels, tile after tile: the rays stay in the cache, as DepthCamera's do, so the
+//    ratio compares tracing, not the memory layout of a whole frame of rays.
 // 2. Dynamics: 1 kHz steps with the geometric controller in the loop, flying a figure-eight
 //    inside a furnished room mesh, the collision sphere checked against the mesh every step;
 //    then the pieces (controller, dynamics alone, collision query with the grid vs brute force).
@@ -78,10 +80,11 @@ std::vector<Transform> mazePath(int n) {
   return poses;
 }
 
-// The reference: Embree's stream API over a whole frame, the simplest fast way to use Embree.
+// The reference: Embree's stream API over cache-sized tiles, the simplest fast way to use Embree.
 // Same scene settings and the same float ray arithmetic as DepthCamera.
 class StreamReference {
  public:
+  static constexpr int kTile = 32;
   StreamReference(const TriangleMesh& mesh, const PinholeCamera& cam) : cam_(cam) {
     device_ = rtcNewDevice("threads=1");
     if (!device_) {
@@ -108,7 +111,7 @@ class StreamReference {
     for (int v = 0; v < cam.height(); ++v) ys_.push_back((v - cam.cyPx()) / cam.focalPx());
     col_.resize(3 * xs_.size());
     row_.resize(3 * ys_.size());
-    rays_.resize(static_cast<std::size_t>(cam.width()) * cam.height());
+    rays_.resize(static_cast<std::size_t>(kTile) * kTile);
   }
   ~StreamReference() {
     rtcReleaseScene(scene_);
@@ -133,32 +136,44 @@ class StreamReference {
     float o[3];
     for (int k = 0; k < 3; ++k) o[k] = static_cast<float>(T_WC.translation()[k]);
     const float d_max = static_cast<float>(cam_.dMax());
-    for (int v = 0; v < H; ++v)
-      for (int u = 0; u < W; ++u) {
-        RTCRayHit& r = rays_[static_cast<std::size_t>(v) * W + u];
-        r.ray.org_x = o[0];
-        r.ray.org_y = o[1];
-        r.ray.org_z = o[2];
-        r.ray.tnear = 0.0f;
-        r.ray.dir_x = col_[3 * u] + row_[3 * v];
-        r.ray.dir_y = col_[3 * u + 1] + row_[3 * v + 1];
-        r.ray.dir_z = col_[3 * u + 2] + row_[3 * v + 2];
-        r.ray.time = 0.0f;
-        r.ray.tfar = d_max;
-        r.ray.mask = 0xFFFFFFFFu;
-        r.ray.id = 0u;
-        r.ray.flags = 0u;
-        r.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      }
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    const auto t0 = Clock::now();
-    rtcIntersect1M(scene_, &context, rays_.data(), static_cast<unsigned>(rays_.size()), sizeof(RTCRayHit));
-    const double ms = msSince(t0);
     float* out = image->data();
-    for (std::size_t i = 0; i < rays_.size(); ++i)
-      out[i] = (rays_[i].hit.geomID != RTC_INVALID_GEOMETRY_ID && rays_[i].ray.tfar < d_max) ? rays_[i].ray.tfar : 0.0f;
+    double ms = 0.0;
+    // Tiles of kTile × kTile pixels, one stream call each: the rays of a tile (80 kB) stay in
+    // the cache from their generation to their hits, so the ratio compares tracing, not the
+    // memory traffic of a whole frame's rays.
+    for (int v0 = 0; v0 < H; v0 += kTile)
+      for (int u0 = 0; u0 < W; u0 += kTile) {
+        const int v1 = std::min(H, v0 + kTile), u1 = std::min(W, u0 + kTile);
+        std::size_t n = 0;
+        for (int v = v0; v < v1; ++v)
+          for (int u = u0; u < u1; ++u) {
+            RTCRayHit& r = rays_[n++];
+            r.ray.org_x = o[0];
+            r.ray.org_y = o[1];
+            r.ray.org_z = o[2];
+            r.ray.tnear = 0.0f;
+            r.ray.dir_x = col_[3 * u] + row_[3 * v];
+            r.ray.dir_y = col_[3 * u + 1] + row_[3 * v + 1];
+            r.ray.dir_z = col_[3 * u + 2] + row_[3 * v + 2];
+            r.ray.time = 0.0f;
+            r.ray.tfar = d_max;
+            r.ray.mask = 0xFFFFFFFFu;
+            r.ray.id = 0u;
+            r.ray.flags = 0u;
+            r.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+          }
+        const auto t0 = Clock::now();
+        rtcIntersect1M(scene_, &context, rays_.data(), static_cast<unsigned>(n), sizeof(RTCRayHit));
+        ms += msSince(t0);
+        n = 0;
+        for (int v = v0; v < v1; ++v)
+          for (int u = u0; u < u1; ++u, ++n)
+            out[static_cast<std::size_t>(v) * W + u] =
+                (rays_[n].hit.geomID != RTC_INVALID_GEOMETRY_ID && rays_[n].ray.tfar < d_max) ? rays_[n].ray.tfar : 0.0f;
+      }
     return ms;
   }
 
