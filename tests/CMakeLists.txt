@@ -86,6 +86,7 @@ voxplore_add_test(test_observable_volume voxplore::sim_eval voxplore::sim_world)
 voxplore_add_test(test_exploration_run voxplore::sim_sitl voxplore::sim_world voxplore::sim_eval yaml-cpp)
 target_compile_definitions(test_exploration_run PRIVATE VOXPLORE_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes")
 
+if(TARGET voxplore-sim)  # the applications may be left out (-DVOXPLORE_BUILD_APPS=OFF)
 # voxplore-sim command line: bad input exits non-zero saying what is wrong and what is allowed;
 # a short run writes every output, the plot included.
 function(voxplore_cli_test name expect regex)
@@ -124,3 +125,4 @@ set(VOXPLORE_CLI_FILES ${cli_out}/short/summary.json ${cli_out}/short/volume.csv
     ${cli_out}/short/trajectory.csv ${cli_out}/short/map.vxm ${cli_out}/short/occupied.ply ${cli_out}/short/volume.png)
 voxplore_cli_test(cli_short_maze_run ok "\"scene\": \"maze\".*outputs in" ${sim_exe} --deterministic --time-budget 20 --quiet --out ${cli_out}/short)
 unset(VOXPLORE_CLI_FILES)
+endif()

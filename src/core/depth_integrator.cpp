@@ -91,8 +91,9 @@ inline int floorToInt(float x) {
 
 // The row loops below are branch-free so that the compiler vectorises them; on x86-64 they
 // are also built for AVX2 and picked at load time (8 lanes and a 32-bit multiply, which
-// plain SSE2 lacks).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// plain SSE2 lacks). Not under ThreadSanitizer: the load-time resolver runs before its
+// runtime is up and crashes the process.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__)
 #define VOXPLORE_ROW_LOOP __attribute__((target_clones("avx2", "default")))
 #else
 #define VOXPLORE_ROW_LOOP
