@@ -29,7 +29,7 @@ using namespace voxplore;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-double iterationMedian(double fraction, std::size_t* evaluated, double* explored) {
+double iterationMedian(double fraction, std::size_t* evaluated, double* explored, bool closed_loop_clearance = true) {
   Vec3 p_W;
   const std::unique_ptr<OccupancyMap> snapshot = bench::mazeSnapshot(fraction, &p_W);
   const OccupancyMap& map = *snapshot;
@@ -42,7 +42,8 @@ double iterationMedian(double fraction, std::size_t* evaluated, double* explored
   // The clearance the closed loop plans with (MissionConfig defaults: 0.3 m radius, 1.5 voxels
   // of planning margin, 3 cm of tracking margin).
   const MissionConfig mission;
-  ctx.collision_radius_m = mission.collision_radius_m + mission.planningMargin(map.resolution());
+  ctx.collision_radius_m =
+      mission.collision_radius_m + (closed_loop_clearance ? mission.planningMargin(map.resolution()) : 0.0);
   SplatPlanner planner;  // default settings: 20 goals, 5 ms RRT* per goal, global search
   std::vector<double> ms;
   for (int rep = 0; rep < 5; ++rep) {
@@ -83,15 +84,20 @@ int main(int argc, char** argv) {
     }
     std::sort(closed_loop.begin(), closed_loop.end());
   }
-  std::vector<double> iteration;
+  std::vector<double> iteration, bare_radius;
   std::vector<std::string> notes;
   for (double f : {0.1, 0.4, 0.8}) {
     std::size_t goals = 0;
     double explored = 0.0;
     iteration.push_back(iterationMedian(f, &goals, &explored));
-    char line[200];
-    std::snprintf(line, sizeof line, "snapshot %.0f %% of the tour: explored %.0f m3, %zu goals, iteration %.1f ms (median of 5)",
-                  100 * f, explored, goals, iteration.back());
+    std::size_t bare_goals = 0;
+    const double bare = iterationMedian(f, &bare_goals, &explored, false);
+    bare_radius.push_back(bare);
+    char line[240];
+    std::snprintf(line, sizeof line,
+                  "snapshot %.0f %% of the tour: explored %.0f m3, %zu goals, iteration %.1f ms (median of 5); "
+                  "with the bare 0.3 m radius (no margins): %zu goals, %.1f ms",
+                  100 * f, explored, goals, iteration.back(), bare_goals, bare);
     notes.push_back(line);
   }
   std::mt19937 rng(3);
@@ -126,7 +132,10 @@ int main(int argc, char** argv) {
   }
   std::sort(ms.begin(), ms.end());
   std::sort(iteration.begin(), iteration.end());
+  std::sort(bare_radius.begin(), bare_radius.end());
   std::printf("iteration_ms_median: %.1f\n", iteration[iteration.size() / 2]);
+  std::printf("iteration_ms_median_bare_radius: %.1f (the setting of the earlier figures)\n",
+              bare_radius[bare_radius.size() / 2]);
   std::printf("trajectory_ms_median_10seg: %.3f\n", ms[ms.size() / 2]);
   std::printf("trajectories: 200 of 10 waypoint segments (%.1f polynomial segments on average after splitting), "
               "p90 %.3f ms, duration / straight-line trapezoidal bound %.2f\n",
