@@ -302,6 +302,29 @@ TEST(ExplorationRunConfig, YamlOverridesAndErrorsNameFileLineAndKey) {
   EXPECT_EQ(c.depth_rate_hz, 10.0);
   EXPECT_FALSE(c.odometry_noise);
   EXPECT_EQ(c.planner_params.at("n_uniform"), "5");
+  {
+    // A settings file is read only up to 1 MiB: a larger one is refused before it is read.
+    const std::string big = write("big.yaml", "seed: 1\n");
+    fs::resize_file(big, (1u << 20) + 1);
+    try {
+      loadRunConfig(big);
+      ADD_FAILURE() << "a 1 MiB + 1 byte run config was read";
+    } catch (const FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find("the run config file is 1048577 bytes; run config files are at most 1048576"),
+                std::string::npos)
+          << e.what();
+    }
+    const std::string scene = write("big_scene.yaml", "name: x\n");
+    fs::resize_file(scene, (1u << 20) + 1);
+    try {
+      loadScene(scene);
+      ADD_FAILURE() << "a 1 MiB + 1 byte scene file was read";
+    } catch (const FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find("the scene file is 1048577 bytes; scene files are at most 1048576"),
+                std::string::npos)
+          << e.what();
+    }
+  }
   auto message = [&](const std::string& text) {
     try {
       loadRunConfig(write("bad.yaml", text));

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
 
+#include "sim/world/scene.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/validation.hpp"
 
@@ -63,6 +65,11 @@ void ExplorationRunConfig::validate() const {
 ExplorationRunConfig loadRunConfig(const std::string& yaml_path, const ExplorationRunConfig& base) {
   std::ifstream in(yaml_path);
   if (!in) throw FormatError(yaml_path + ": cannot open the run config file");
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(yaml_path, ec);
+  if (!ec && size > kMaxSettingsFileBytes)
+    throw FormatError(yaml_path + ": the run config file is " + std::to_string(size) + " bytes; run config files are at "
+                      "most " + std::to_string(kMaxSettingsFileBytes) + " bytes");
   std::stringstream text;
   text << in.rdbuf();
   return parseRunConfigText(text.str(), yaml_path, base);

@@ -306,6 +306,12 @@ namespace {
 Scene parseScene(const std::string& yaml_path) {
   std::ifstream in(yaml_path, std::ios::binary);
   if (!in) throw FormatError(yaml_path + ": cannot open the scene file for reading (missing or unreadable)");
+  // A scene file is a page of settings: its size is checked before it is read.
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(yaml_path, ec);
+  if (!ec && size > kMaxSettingsFileBytes)
+    throw FormatError(yaml_path + ": the scene file is " + std::to_string(size) + " bytes; scene files are at most " +
+                      std::to_string(kMaxSettingsFileBytes) + " bytes (meshes go in OBJ files)");
   std::stringstream text;
   text << in.rdbuf();
   return parseSceneText(text.str(), yaml_path);

@@ -73,6 +73,9 @@ struct Scene {
   CameraConfig cameraConfig() const { return cameraConfigOf(camera); }
 };
 
+/// Largest scene or run-config file read (1 MiB): settings, not data.
+constexpr std::uintmax_t kMaxSettingsFileBytes = 1u << 20;
+
 /// Reads and validates a scene file, then builds its mesh and rejects a start pose inside
 /// geometry or closer to it than collision_radius (sim/scene_checks.hpp). Every error is a
 /// FormatError naming the file, the key (e.g. "box.max[2]") and the reason or the allowed
