@@ -47,8 +47,6 @@ class PayloadReader {
   }
   /// Bytes not read yet.
   std::size_t remaining() const { return n_ - pos_; }
-  const unsigned char* here() const { return p_ + pos_; }
-  void skip(std::size_t n) { pos_ += n <= remaining() ? n : remaining(); }
 
  private:
   const unsigned char* p_;
