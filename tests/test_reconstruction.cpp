@@ -1,6 +1,7 @@
 // Reconstruction TSDF, marching-tetrahedra surface and the FLYBO reconstruction metrics.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include <iterator>
 #include <limits>
 #include <random>
+#include <unordered_map>
 #include <vector>
 
 #include "sim/eval/ground_truth.hpp"
@@ -152,6 +154,65 @@ TEST(Reconstruction, NoiseFreeFramesOfAWallGiveAMillimetreSurface) {
   const double rmse = rmseToMesh(pts, view.world.toMesh());
   std::printf("noise-free wall: %zu surface points, RMSE %.2f mm, %zu blocks\n", pts.size(), rmse * 1e3, tsdf.numBlocks());
   EXPECT_LT(rmse, 0.003);
+}
+
+// The integrator's distance is projective (along the optical axis): where a surface is seen at
+// a grazing angle, the voxels next to it hold values of several voxels, and a zero crossing
+// between them is as real as one between small values. A floor seen from 1 m up, 1.5–5 m
+// ahead (56°–79° from its normal), must be reconstructed where it was seen.
+TEST(Reconstruction, AFloorSeenAtAGrazingAngleIsReconstructedWhereItWasSeen) {
+  const BoxWorld world{Aabb{Vec3(-6, -6, 0), Vec3(6, 6, 3)}};
+  const PinholeCamera camera{CameraConfig::flybo()};
+  ReconstructionTsdf tsdf;
+  std::vector<Vec3> floor_seen;
+  for (int k = 0; k < 8; ++k) {
+    const Transform T_WC = cameraPose(Vec3(-1.0 + 0.05 * k, 0.03 * k, 1.0), 0.02 * k, -0.1);
+    const DepthImage depth = world.render(camera, T_WC);
+    tsdf.integrate(depth, camera, T_WC);
+    for (int v = 0; v < depth.height(); ++v)
+      for (int u = 0; u < depth.width(); ++u) {
+        if (!(depth.at(u, v) > 0.0f)) continue;
+        const Vec3 p_W = T_WC * camera.backProject(u, v, depth.at(u, v));
+        if (p_W.z() < 1e-3 && p_W.x() < 4.5) floor_seen.push_back(p_W);  // the floor, not where it meets the wall
+      }
+  }
+  ASSERT_GT(floor_seen.size(), 100000u);
+  const ReconstructionScore s = scoreReconstruction(tsdf.surfacePoints(), floor_seen, world.toMesh());
+  std::printf("grazing floor: recall %.4f of %zu floor points, RMSE %.2f mm\n", s.recall, s.ground_truth_points,
+              s.rmse_m * 1e3);
+  EXPECT_GT(s.recall, 0.99);
+  EXPECT_LT(s.rmse_m, 0.005);
+}
+
+// The scored cloud is the written mesh's vertex set, also at the ragged edges of what was seen.
+TEST(Reconstruction, SurfacePointsAreTheMeshVertices) {
+  const WallView view;
+  DepthNoise noise(DepthNoiseConfig{}, 5);
+  ReconstructionTsdf tsdf;
+  for (int k = 0; k < 6; ++k) tsdf.integrate(noise.apply(view.world.render(view.camera, view.pose(k))), view.camera, view.pose(k));
+  const std::vector<Vec3> points = tsdf.surfacePoints();
+  const TriangleMesh mesh = tsdf.extractMesh();
+  ASSERT_GT(points.size(), 10000u);
+  ASSERT_EQ(points.size(), mesh.vertices.size());
+  // Each point has a mesh vertex within 10 µm (the mesh stores floats): a 1 mm cell hash.
+  auto cellOf = [](const Vec3& p) { return (p / 1e-3).array().floor().cast<std::int64_t>().matrix().eval(); };
+  auto keyOf = [](const Eigen::Matrix<std::int64_t, 3, 1>& c) {
+    return static_cast<std::uint64_t>(((c.x() + (1 << 20)) << 42) | ((c.y() + (1 << 20)) << 21) | (c.z() + (1 << 20)));
+  };
+  std::unordered_multimap<std::uint64_t, Vec3> cells;
+  for (const auto& q : mesh.vertices) cells.emplace(keyOf(cellOf(q.cast<double>())), q.cast<double>());
+  std::size_t unmatched = 0;
+  for (const Vec3& p : points) {
+    bool found = false;
+    const auto c = cellOf(p);
+    for (int k = 0; k < 27 && !found; ++k) {
+      const Eigen::Matrix<std::int64_t, 3, 1> n = c + Eigen::Matrix<std::int64_t, 3, 1>(k % 3 - 1, (k / 3) % 3 - 1, k / 9 - 1);
+      const auto range = cells.equal_range(keyOf(n));
+      for (auto it = range.first; it != range.second && !found; ++it) found = (it->second - p).norm() < 1e-5;
+    }
+    unmatched += !found;
+  }
+  EXPECT_EQ(unmatched, 0u);
 }
 
 TEST(Reconstruction, NoisyRepeatedCloseViewScoresAnFScoreOfAtLeastPointNine) {

@@ -272,8 +272,31 @@ TriangleMesh ReconstructionTsdf::extractMesh() const {
 }
 
 std::vector<Vec3> ReconstructionTsdf::surfacePoints() const {
+  // The vertices of extractMesh() without building the mesh. Kuhn's triangulation is the same
+  // in every cube, so its edges from a voxel are the three axes, the three face diagonals and
+  // the body diagonal; a tetrahedron with both signs has a vertex on each of its edges with a
+  // sign change, so the mesh has a vertex on such an edge exactly when a cube containing the
+  // edge has all eight corners observed. No bound on |s|: the distance is projective, and
+  // next to a surface seen at a grazing angle it is several voxels on both sides.
   const Impl& m = *impl_;
-  const float near = static_cast<float>(std::sqrt(3.0) * m.cfg.voxel_m);
+  static const Index3 kEdge[7] = {Index3(1, 0, 0), Index3(0, 1, 0), Index3(0, 0, 1), Index3(1, 1, 0),
+                                  Index3(1, 0, 1), Index3(0, 1, 1), Index3(1, 1, 1)};
+  auto complete = [&](const Index3& c0) {  // every corner of the cube at c0 observed
+    float s = 0.0f;
+    for (int k = 0; k < 8; ++k)
+      if (!m.lookup(c0 + Index3(k & 1, (k >> 1) & 1, (k >> 2) & 1), &s)) return false;
+    return true;
+  };
+  auto inACompleteCube = [&](const Index3& v0, const Index3& d) {
+    // The cubes holding the edge v0 → v0 + d: their lowest corner is v0 - o, o_a = 0 where the
+    // edge steps along axis a and 0 or 1 where it does not.
+    for (int k = 0; k < 8; ++k) {
+      const Index3 o(k & 1, (k >> 1) & 1, (k >> 2) & 1);
+      if ((o.array() * d.array()).any()) continue;
+      if (complete(v0 - o)) return true;
+    }
+    return false;
+  };
   std::vector<Vec3> pts;
   for (const Block& blk : m.blocks)
     for (int z = 0; z < kB; ++z)
@@ -282,12 +305,11 @@ std::vector<Vec3> ReconstructionTsdf::surfacePoints() const {
           const int o = x + kB * (y + kB * z);
           if (!(blk.weight[o] > 0.0f)) continue;
           const float s0 = blk.sdf[o];
-          if (std::abs(s0) > near) continue;
           const Index3 v0 = blk.origin + Index3(x, y, z);
-          for (int a = 0; a < 3; ++a) {
-            const Index3 v1 = v0 + Index3::Unit(a);
+          for (const Index3& d : kEdge) {
+            const Index3 v1 = v0 + d;
             float s1 = 0.0f;
-            if (!m.lookup(v1, &s1) || std::abs(s1) > near || (s0 < 0.0f) == (s1 < 0.0f)) continue;
+            if (!m.lookup(v1, &s1) || (s0 < 0.0f) == (s1 < 0.0f) || !inACompleteCube(v0, d)) continue;
             const double t = s0 / (s0 - s1);
             pts.push_back(m.centre(v0) + t * (m.centre(v1) - m.centre(v0)));
           }

@@ -59,8 +59,9 @@ class ReconstructionTsdf {
   /// the negative (inside) region. Degenerate triangles are skipped.
   TriangleMesh extractMesh() const;
 
-  /// Zero crossings along the voxel edges (x, y, z neighbours both observed, opposite signs,
-  /// both within a voxel diagonal of the surface): the reconstructed point cloud.
+  /// The reconstructed point cloud: the vertices of extractMesh() (zero crossings on the edges
+  /// of its tetrahedra in cubes with every corner observed), computed without the mesh. This
+  /// is the cloud the FLYBO metrics score (thesis §3.5: points on the reconstructed surface).
   std::vector<Vec3> surfacePoints() const;
 
   std::size_t numBlocks() const;
