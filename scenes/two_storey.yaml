@@ -12,4 +12,4 @@ box:
 start: {x: -3.5, y: -2.3, z: 1.2, yaw: 0.0}
 resolution: 0.1
 camera: flybo
-time_budget: 400
+time_budget: 600

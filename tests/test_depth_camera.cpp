@@ -5,6 +5,7 @@
 #include <cstring>
 #include <functional>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -218,6 +219,45 @@ TEST(DepthCamera, NothingInViewIsNoReturn) {
 
 TEST(DepthCamera, MatchesAnalyticBoxWorldExceptOnSilhouettes) {
   expectMatchesBoxWorld(PinholeCamera(CameraConfig::flybo()));
+}
+
+// Rays do not slip through the edge between two faces: a hit is on a face the camera sees
+// from outside the solids, never on a face seen from within a solid. Cameras on a 0.2 m grid
+// looking level at a block whose edges lie on that grid are the worst case: rays through the
+// block's top edge at z = 0.8 m (Embree's fast intersection is not watertight there).
+TEST(DepthCamera, NoRayLeaksThroughAnEdgeIntoASolid) {
+  BoxWorld world(box(0.0, 0.0, 0.0, 5.0, 4.0, 2.4));
+  world.addSolid(box(2.0, 1.5, 0.0, 3.0, 2.5, 0.8));
+  const PinholeCamera cam(CameraConfig::flybo());
+  const DepthCamera camera(world.toMesh(), cam, 2);
+  auto inSolid = [&](const Vec3& q) {
+    for (const Aabb& b : world.solids())
+      if (b.contains(q)) return true;
+    return !world.room().contains(q);
+  };
+  std::mt19937_64 rng(11);
+  long rays = 0, leaks = 0;
+  DepthImage img;
+  for (int k = 0; k < 40; ++k) {
+    const Vec3 c(0.1 + 0.2 * static_cast<double>(rng() % 25), 0.1 + 0.2 * static_cast<double>(rng() % 20),
+                 0.1 + 0.2 * static_cast<double>(rng() % 3));
+    if (inSolid(c)) continue;
+    for (int y = 0; y < 8; ++y) {
+      const Transform T_WC = cameraPose(c, 2.0 * kPi * y / 8, 0.0);
+      camera.render(T_WC, &img);
+      for (int v = 0; v < img.height(); ++v)
+        for (int u = 0; u < img.width(); ++u) {
+          const float d = img.at(u, v);
+          if (!(d > 0.0f)) continue;
+          ++rays;
+          const Vec3 p_W = T_WC * cam.backProject(u, v, d);
+          leaks += inSolid(p_W - 1e-3 * (p_W - c).normalized());  // just before the hit
+        }
+    }
+  }
+  std::printf("%ld returns, %ld through an edge\n", rays, leaks);
+  EXPECT_GT(rays, 25000000);
+  EXPECT_EQ(leaks, 0);
 }
 
 TEST(DepthCamera, PartialPacketsAtImageBordersAreCorrect) {

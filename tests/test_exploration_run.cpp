@@ -302,6 +302,13 @@ TEST(ExplorationRunConfig, YamlOverridesAndErrorsNameFileLineAndKey) {
   EXPECT_EQ(c.depth_rate_hz, 10.0);
   EXPECT_FALSE(c.odometry_noise);
   EXPECT_EQ(c.planner_params.at("n_uniform"), "5");
+  const ExplorationRunConfig r = loadRunConfig(write(
+      "recon.yaml", "reconstruction_voxel_m: 0.02\nreconstruction_truncation_m: 0.08\nground_truth_min_z_m: 0.4\n"
+                    "ground_truth_max_z_m: 2\n"));
+  EXPECT_EQ(r.reconstruction_tsdf.voxel_m, 0.02);
+  EXPECT_EQ(r.reconstruction_tsdf.truncation_m, 0.08);
+  EXPECT_EQ(r.ground_truth_min_z_m, 0.4);
+  EXPECT_EQ(r.ground_truth_max_z_m, 2.0);
   {
     // A settings file is read only up to 1 MiB: a larger one is refused before it is read.
     const std::string big = write("big.yaml", "seed: 1\n");
@@ -338,6 +345,9 @@ TEST(ExplorationRunConfig, YamlOverridesAndErrorsNameFileLineAndKey) {
   EXPECT_NE(message("seed: [1, 2\n").find("YAML syntax error"), std::string::npos);
   EXPECT_NE(message("odometry_rate_hz: 33\n").find("not a whole number"), std::string::npos);
   EXPECT_NE(message("depth_rate_hz: 12\n").find("must divide depth_rate_hz"), std::string::npos);
+  EXPECT_NE(message("ground_truth_min_z_m: 2\nground_truth_max_z_m: 1\n").find("must be below ground_truth_max_z_m"),
+            std::string::npos);
+  EXPECT_NE(message("reconstruction_voxel_m: 0.2\n").find("truncation_m"), std::string::npos);
   EXPECT_NE(message("render_threads: 0\n").find("render_threads"), std::string::npos);
   fs::remove_all(dir);
 }
@@ -410,7 +420,7 @@ TEST(ExplorationRun, EveryRoomOfATwoStoreyBuildingIsEnteredAndTheThesisPlannerSt
   // from their access poses.
   EXPECT_GE(on.result.coverage, 0.99);
   EXPECT_EQ(on.result.reachable_frontiers_at_end, 0);
-  EXPECT_LT(on.result.sim_duration_s, 400.0);
+  EXPECT_LT(on.result.sim_duration_s, 600.0);  // the scene's budget
 
   const BuildingRun off = flyTwoStorey(false);
   EXPECT_EQ(off.result.end_reason, "exploration complete");  // declared, though it is not

@@ -256,6 +256,53 @@ TEST(Reconstruction, BadInputIsRefused) {
 
 // --- ground-truth cache ---------------------------------------------------------------------
 
+// Restricted to the heights a drone flew, the ground truth holds only what is seen from there:
+// the top of a 0.8 m block is seen from viewpoints above it, not from a band below it.
+TEST(GroundTruth, ViewpointHeightsRestrictTheSurface) {
+  namespace fs = std::filesystem;
+  Scene scene;
+  scene.name = "gt_block";
+  BoxWorld world(Aabb{Vec3(0, 0, 0), Vec3(5, 4, 2.4)});
+  world.addSolid(Aabb{Vec3(2, 1.5, 0), Vec3(3, 2.5, 0.8)});
+  scene.box = world.room();
+  scene.start.p_W = Vec3(1, 1, 0.5);
+  const TriangleMesh mesh = world.toMesh();
+  GroundTruthConfig cfg;
+  cfg.viewpoints_per_batch = 16;
+  cfg.max_batches = 4;
+  const fs::path cache = fs::temp_directory_path() / "voxplore_test_gt_heights";
+  fs::remove_all(cache);
+  auto onTop = [](const GroundTruth& gt) {
+    std::size_t n = 0;
+    for (const Vec3& p : gt.points)
+      n += std::abs(p.z() - 0.8) < 0.01 && p.x() > 2.05 && p.x() < 2.95 && p.y() > 1.55 && p.y() < 2.45;
+    return n;
+  };
+  const GroundTruth all = computeGroundTruth(scene, mesh, scene.cameraConfig(), cfg, cache.string());
+  cfg.viewpoint_min_z_m = 0.2;
+  cfg.viewpoint_max_z_m = 0.6;
+  const GroundTruth low = computeGroundTruth(scene, mesh, scene.cameraConfig(), cfg, cache.string());
+  EXPECT_FALSE(low.from_cache);  // the band is part of the cache key
+  std::printf("block top: %zu points seen from every height, %zu from 0.2-0.6 m (%zu / %zu in all)\n", onTop(all),
+              onTop(low), all.points.size(), low.points.size());
+  EXPECT_GT(onTop(all), 1000u);
+  EXPECT_EQ(onTop(low), 0u);
+  EXPECT_GT(low.points.size(), 10000u);
+  cfg.viewpoint_min_z_m = 3.0;  // above the room: no viewpoint
+  cfg.viewpoint_max_z_m = 4.0;
+  try {
+    computeGroundTruth(scene, mesh, scene.cameraConfig(), cfg, cache.string());
+    ADD_FAILURE() << "a band without a viewpoint gave a ground truth";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("no viewpoint reachable from the start between z = 3"), std::string::npos)
+        << e.what();
+  }
+  cfg.viewpoint_max_z_m = 3.0;
+  EXPECT_THROW(cfg.validate(), InvalidArgument);
+  fs::remove_all(cache);
+}
+
+
 TEST(GroundTruthCache, ReplaysAndEveryDamagedFileIsRecomputed) {
   namespace fs = std::filesystem;
   Scene scene;

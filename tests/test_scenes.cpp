@@ -360,7 +360,7 @@ TEST(SceneRegistry, NamesAndLookup) {
   EXPECT_EQ(names[15], "test_room");
   EXPECT_EQ(names.back(), "two_storey");
   EXPECT_EQ(builtinScene("test_room", kSceneDir).time_budget_s, 60.0);
-  EXPECT_EQ(builtinScene("two_storey", kSceneDir).time_budget_s, 400.0);
+  EXPECT_EQ(builtinScene("two_storey", kSceneDir).time_budget_s, 600.0);
   const std::string msg = errorOf<InvalidArgument>([] { builtinScene("mazee", kSceneDir); });
   EXPECT_TRUE(contains(msg, "unknown scene \"mazee\"")) << msg;
   EXPECT_TRUE(contains(msg, "maze, offices_a")) << msg;

@@ -219,7 +219,10 @@ int main(int argc, char** argv) {
     sim::GroundTruth gt;
     if (cfg.reconstruction) {
       const auto t0 = std::chrono::steady_clock::now();
-      gt = sim::computeGroundTruth(scene, mesh, scene.cameraConfig(), {}, sim::defaultCacheDir());
+      sim::GroundTruthConfig gt_cfg;
+      gt_cfg.viewpoint_min_z_m = cfg.ground_truth_min_z_m;
+      gt_cfg.viewpoint_max_z_m = cfg.ground_truth_max_z_m;
+      gt = sim::computeGroundTruth(scene, mesh, scene.cameraConfig(), gt_cfg, sim::defaultCacheDir());
       std::printf("ground truth: %zu points from %zu viewpoints (last batch added %.2f %%)%s, %.1f s\n",
                   gt.points.size(), gt.viewpoints, 100.0 * gt.last_batch_new_fraction, gt.from_cache ? " (cached)" : "",
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

@@ -87,13 +87,16 @@ void GroundTruthConfig::validate() const {
   requireInRange("ground_truth", "yaw_steps", yaw_steps, 1, 360);
   requireInRange("ground_truth", "pixel_stride", pixel_stride, 1, 64);
   requireInRange("ground_truth", "render_threads", render_threads, 1, 256);
+  if (std::isnan(viewpoint_min_z_m) || std::isnan(viewpoint_max_z_m) || !(viewpoint_min_z_m < viewpoint_max_z_m))
+    throw InvalidArgument("ground truth: viewpoint heights [" + std::to_string(viewpoint_min_z_m) + ", " +
+                          std::to_string(viewpoint_max_z_m) + "] m are not an interval (min < max)");
 }
 
 GroundTruth computeGroundTruth(const Scene& scene, const TriangleMesh& mesh, const CameraConfig& camera_cfg,
                                const GroundTruthConfig& cfg, const std::string& cache_dir) {
   cfg.validate();
   Fnv1a key;
-  const std::uint32_t kVersion = 1;
+  const std::uint32_t kVersion = 2;  // bump when the computation changes (2: watertight rays)
   key.value(kVersion);
   addSceneGeometry(&key, scene, mesh);
   key.value(camera_cfg.width_px);
@@ -109,6 +112,9 @@ GroundTruth computeGroundTruth(const Scene& scene, const TriangleMesh& mesh, con
   key.value(cfg.yaw_steps);
   key.value(cfg.pixel_stride);
   key.value(cfg.seed);
+  // Only a restricted height band enters the key: the unrestricted default keeps its cache.
+  if (std::isfinite(cfg.viewpoint_min_z_m)) key.value(cfg.viewpoint_min_z_m);
+  if (std::isfinite(cfg.viewpoint_max_z_m)) key.value(cfg.viewpoint_max_z_m + 1e6);
   char name[64];
   std::snprintf(name, sizeof name, "groundtruth-%016llx.bin", static_cast<unsigned long long>(key.h));
   const std::string path = cache_dir.empty() ? "" : (std::filesystem::path(cache_dir) / name).string();
@@ -128,9 +134,16 @@ GroundTruth computeGroundTruth(const Scene& scene, const TriangleMesh& mesh, con
   for (int k = 0; k < d[2]; ++k)
     for (int j = 0; j < d[1]; ++j)
       for (int i = 0; i < d[0]; ++i)
-        if (fill.reached[vox.index(i, j, k)]) candidates.push_back(vox.centre(i, j, k));
+        if (fill.reached[vox.index(i, j, k)]) {
+          const Vec3 p = vox.centre(i, j, k);
+          if (p.z() >= cfg.viewpoint_min_z_m && p.z() <= cfg.viewpoint_max_z_m) candidates.push_back(p);
+        }
   if (candidates.empty())
-    throw InvalidArgument("ground truth of scene '" + scene.name + "': no viewpoint reachable from the start");
+    throw InvalidArgument("ground truth of scene '" + scene.name + "': no viewpoint reachable from the start" +
+                          (std::isfinite(cfg.viewpoint_min_z_m) || std::isfinite(cfg.viewpoint_max_z_m)
+                               ? " between z = " + std::to_string(cfg.viewpoint_min_z_m) + " and " +
+                                     std::to_string(cfg.viewpoint_max_z_m) + " m"
+                               : std::string()));
 
   const PinholeCamera camera(camera_cfg);
   const DepthCamera renderer(mesh, camera, cfg.render_threads);

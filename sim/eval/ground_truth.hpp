@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,10 @@ struct GroundTruthConfig {
   int pixel_stride = 2;           ///< pixels used in u and v
   int render_threads = 2;
   std::uint64_t seed = 1;
+  /// Viewpoints only at these heights (world z, m): the surface seen from the heights a drone
+  /// flew. The default takes every reachable height.
+  double viewpoint_min_z_m = -std::numeric_limits<double>::infinity();
+  double viewpoint_max_z_m = std::numeric_limits<double>::infinity();
   /// Throws InvalidArgument naming the field, its value and the allowed range.
   void validate() const;
 };

@@ -141,6 +141,11 @@ void DepthCamera::Impl::build(const TriangleMesh& mesh) {
   // A static scene rendered tens of thousands of times per run: the SAH builder with spatial
   // splits (HIGH) costs more once and can only make traversal faster.
   rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+  // Watertight intersection: the fast one lets a ray through the edge between two faces (a
+  // camera on a 0.2 m grid looking past a box corner on that grid sees its far faces from
+  // inside; 1 % of such views' returns). A real camera never sees through a corner; this
+  // costs about a fifth of the ray throughput (docs/BENCHMARKS.md).
+  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
 
   RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   throwIfEmbreeFailed("creating the triangle geometry");

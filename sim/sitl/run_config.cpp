@@ -48,6 +48,10 @@ void ExplorationRunConfig::validate() const {
   requireInRange("run_config", "reconstruction_rate_hz", reconstruction_rate_hz, 0.1, depth_rate_hz);
   requireInRange("run_config", "recall_period_s", recall_period_s, 0.1, 1e6);
   reconstruction_tsdf.validate();
+  if (std::isnan(ground_truth_min_z_m) || std::isnan(ground_truth_max_z_m) ||
+      !(ground_truth_min_z_m < ground_truth_max_z_m))
+    throw InvalidArgument("run config: ground_truth_min_z_m = " + std::to_string(ground_truth_min_z_m) +
+                          " must be below ground_truth_max_z_m = " + std::to_string(ground_truth_max_z_m));
   if (reconstruction) {
     const double ratio = depth_rate_hz / reconstruction_rate_hz;
     if (std::abs(ratio - std::round(ratio)) > 1e-9)
@@ -126,6 +130,10 @@ ExplorationRunConfig parseRunConfigText(const std::string& text, const std::stri
     else if (key == "reconstruction") as(&c.reconstruction, "true or false");
     else if (key == "reconstruction_rate_hz") as(&c.reconstruction_rate_hz, "a number (Hz)");
     else if (key == "recall_period_s") as(&c.recall_period_s, "a number (seconds)");
+    else if (key == "reconstruction_voxel_m") as(&c.reconstruction_tsdf.voxel_m, "a number (metres)");
+    else if (key == "reconstruction_truncation_m") as(&c.reconstruction_tsdf.truncation_m, "a number (metres)");
+    else if (key == "ground_truth_min_z_m") as(&c.ground_truth_min_z_m, "a number (metres)");
+    else if (key == "ground_truth_max_z_m") as(&c.ground_truth_max_z_m, "a number (metres)");
     else if (key == "planner_params") {
       if (!v.IsMap()) throw FormatError(where(v) + ": planner_params must be a map of planner settings");
       for (const auto& p : v) {
@@ -141,7 +149,8 @@ ExplorationRunConfig parseRunConfigText(const std::string& text, const std::stri
                         "modelled_planning_time_s, deterministic_rrt_iterations, dynamics_rate_hz, odometry_rate_hz, "
                         "depth_rate_hz, edf_period_s, volume_period_s, depth_noise, odometry_noise, "
                         "control_on_odometry, planning_margin_voxels, tracking_margin_m, edf_clip_m, planner_time_budget_s, render_threads, "
-                        "max_failed_iterations, reconstruction, reconstruction_rate_hz, recall_period_s");
+                        "max_failed_iterations, reconstruction, reconstruction_rate_hz, recall_period_s, reconstruction_voxel_m, "
+                        "reconstruction_truncation_m, ground_truth_min_z_m, ground_truth_max_z_m");
     }
   }
   try {

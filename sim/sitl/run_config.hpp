@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 
 #include "voxplore/planning/exploration_planner.hpp"
@@ -55,6 +56,10 @@ struct ExplorationRunConfig {
   double reconstruction_rate_hz = 5.0;  ///< every 0.3 m of flight at 1.5 m/s
   double recall_period_s = 20.0;
   ReconstructionConfig reconstruction_tsdf;
+  /// Heights (world z, m) of the ground truth's viewpoints: restricts the scored surface to
+  /// what is seen from the band a drone flies in. Default: every reachable height.
+  double ground_truth_min_z_m = -std::numeric_limits<double>::infinity();
+  double ground_truth_max_z_m = std::numeric_limits<double>::infinity();
 
   /// Throws InvalidArgument naming the field, its value and the allowed range.
   void validate() const;
