@@ -1,7 +1,9 @@
 add_library(voxplore_control
+  box_lq.cpp
   controller.cpp
   geometric_controller.cpp
   mixer.cpp
+  nmpc.cpp
   quadrotor_params.cpp
 )
 add_library(voxplore::control ALIAS voxplore_control)
