@@ -42,6 +42,7 @@ voxplore_set_warnings(voxplore_sim_sensors)
 
 # sim/vehicle — the ODE quadrotor.
 add_library(voxplore_sim_vehicle
+  vehicle/attitude_loop.cpp
   vehicle/quadrotor.cpp
 )
 add_library(voxplore::sim_vehicle ALIAS voxplore_sim_vehicle)

@@ -59,7 +59,7 @@ voxplore_add_test(test_goal_extractor voxplore::lattice)
 # Simulator and control components.
 voxplore_add_test(test_quadrotor voxplore::sim_vehicle voxplore::sim_world)
 voxplore_add_test(test_controller voxplore::control voxplore::planning voxplore::sim_vehicle)
-voxplore_add_test(test_nmpc voxplore::control)
+voxplore_add_test(test_nmpc voxplore::control voxplore::planning voxplore::sim_vehicle)
 
 # Planning components.
 voxplore_add_test(test_min_snap voxplore::planning)

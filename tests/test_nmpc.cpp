@@ -11,6 +11,10 @@
 
 #include "voxplore/control/box_lq.hpp"
 #include "voxplore/control/nmpc.hpp"
+#include "voxplore/control/nmpc_controller.hpp"
+#include "voxplore/planning/min_snap_trajectory.hpp"
+#include "sim/vehicle/attitude_loop.hpp"
+#include "sim/vehicle/quadrotor.hpp"
 #include "voxplore/core/error.hpp"
 
 using namespace voxplore;
@@ -344,4 +348,136 @@ TEST(NmpcSolver, BadInputsAreRefusedAndNothingThrows) {
   EXPECT_THROW(NmpcSolver(bad_model, c), InvalidArgument);
   EXPECT_NEAR(wrapAngle(3.5), 3.5 - 2 * 3.14159265358979323846, 1e-15);
   EXPECT_NEAR(wrapAngle(-3.5), -3.5 + 2 * 3.14159265358979323846, 1e-15);
+}
+
+// --- closed loop through the simulated flight controller's attitude loop ------------------------
+
+namespace {
+
+FlatReference flatOf(const TrajectoryPoint& tp) {
+  FlatReference r;
+  r.p_W = tp.p;
+  r.v_W = tp.v;
+  r.a_W = tp.a;
+  r.j_W = tp.jerk;
+  r.yaw_rad = tp.yaw;
+  r.yaw_rate_radps = tp.yaw_rate;
+  return r;
+}
+
+struct Flight {
+  double rmse_m = 0.0, max_error_m = 0.0, final_error_m = 0.0;
+  std::uint64_t failures = 0;
+  Vec3 disturbance_W = Vec3::Zero();
+};
+
+/// Flies `traj` (then holds its end for `hold_s`) with the NMPC through the attitude loop at
+/// 1 kHz on the simulated quadrotor `vehicle`; the controller believes the vehicle is `nominal`.
+Flight flyNmpc(const MinSnapTrajectory& traj, const QuadrotorParams& nominal, const QuadrotorParams& vehicle,
+               double hold_s) {
+  NmpcController ctrl(nominal);
+  sim::AttitudeLoop loop(vehicle);
+  sim::Quadrotor quad(vehicle);
+  sim::QuadrotorState s0;
+  s0.p_W = traj.sample(0.0).p;
+  s0.R_WB = bodyPose(Vec3::Zero(), traj.sample(0.0).yaw).linear();
+  s0.rotor_speeds_radps.fill(vehicle.hoverRotorSpeedRadps());
+  quad.reset(s0);
+  auto at = [&](TimeNs t) { return flatOf(traj.sample(std::min(secondsBetween(0, t), traj.duration()))); };
+  ctrl.setReferencePreview(at);
+  const double dt = 1e-3;
+  const int n = static_cast<int>(std::lround((traj.duration() + hold_s) / dt));
+  Flight f;
+  double sum2 = 0.0;
+  int scored = 0;
+  for (int k = 0; k < n; ++k) {
+    const TimeNs t = nanoseconds(k * dt);
+    const FlatReference r = at(t);
+    const sim::QuadrotorState s = quad.state();
+    const double e = (s.p_W - r.p_W).norm();
+    if (k * dt <= traj.duration()) {
+      sum2 += e * e;
+      ++scored;
+      f.max_error_m = std::max(f.max_error_m, e);
+    }
+    const MultirotorSetpoint sp = ctrl.update(r, s.multirotor(), t);
+    EXPECT_EQ(sp.kind, MultirotorSetpoint::Kind::kAttitudeThrust);
+    quad.commandRotorSpeeds(loop.update(sp, s.multirotor(), dt));
+    if (!quad.step(dt)) break;
+  }
+  f.rmse_m = std::sqrt(sum2 / std::max(scored, 1));
+  f.final_error_m = (quad.state().p_W - at(nanoseconds(traj.duration())).p_W).norm();
+  f.failures = ctrl.failures();
+  f.disturbance_W = ctrl.disturbanceEstimate();
+  return f;
+}
+
+MinSnapTrajectory figureEight() {
+  std::vector<Vec3> w;
+  std::vector<double> yaw;
+  for (int k = 0; k <= 16; ++k) {
+    const double th = 2.0 * 3.14159265358979323846 * k / 16;
+    w.push_back(Vec3(2.0 * std::sin(th), std::sin(th) * std::cos(th) * 2.0, 1.2));
+    yaw.push_back(0.6 * std::sin(th));
+  }
+  return MinSnapTrajectory::plan(w, yaw, TrajectoryLimits{});  // 1.5 m/s, 2.5 m/s²
+}
+
+}  // namespace
+
+TEST(NmpcClosedLoop, MinimumSnapFigureEightThroughTheAttitudeLoopWithinFiveCentimetres) {
+  const MinSnapTrajectory traj = figureEight();
+  const QuadrotorParams p;
+  const Flight f = flyNmpc(traj, p, p, 2.0);
+  std::printf("NMPC figure-eight: %.1f s at up to %.2f m/s and %.2f m/s²: RMSE %.4f m, max %.4f m, end %.4f m, %llu "
+              "solver failures\n",
+              traj.duration(), traj.maxSpeed(), traj.maxAcceleration(), f.rmse_m, f.max_error_m, f.final_error_m,
+              static_cast<unsigned long long>(f.failures));
+  EXPECT_GT(traj.maxSpeed(), 1.0);
+  EXPECT_LT(f.rmse_m, 0.05);
+  EXPECT_LT(f.final_error_m, 0.05);
+  EXPECT_EQ(f.failures, 0u);
+}
+
+TEST(NmpcClosedLoop, AHeavierVehicleIsCompensatedByTheDisturbanceEstimate) {
+  const MinSnapTrajectory traj = figureEight();
+  const QuadrotorParams nominal;
+  QuadrotorParams heavy = nominal;
+  heavy.body_mass_kg += 0.5;  // 70 % heavier than the controller believes
+  const Flight f = flyNmpc(traj, nominal, heavy, 3.0);
+  std::printf("NMPC with +0.5 kg: RMSE %.4f m, end error %.4f m after 3 s of hold, d_z %.3f m/s²\n", f.rmse_m,
+              f.final_error_m, f.disturbance_W.z());
+  EXPECT_LT(f.final_error_m, 0.05);
+  // At rest the thrust believed to give u·m_nominal gives (m_nominal / m) of it: d = g (1 − m / m_nominal).
+  EXPECT_NEAR(f.disturbance_W.z(), 9.81 * (1.0 - heavy.massKg() / nominal.massKg()), 0.1);
+  EXPECT_EQ(f.failures, 0u);
+}
+
+TEST(NmpcController, ASolverFailureFliesTheGeometricAttitudeAndIsCounted) {
+  const QuadrotorParams p;
+  NmpcControllerConfig c = NmpcControllerConfig::forVehicle(p);
+  c.solver.max_qp_iterations = 1;  // a QP whose bounds bind cannot finish in one Riccati pass
+  NmpcController ctrl(p, c);
+  MultirotorState s;
+  s.p_W = Vec3(0, 0, 1);
+  const FlatReference far = FlatReference::hover(Vec3(8, -6, 2), 0.5);
+  const MultirotorSetpoint sp = ctrl.update(far, s, 0);
+  EXPECT_EQ(ctrl.failures(), 1u);
+  EXPECT_EQ(ctrl.consecutiveFailures(), 1);
+  EXPECT_EQ(ctrl.lastResult().status, NmpcSolver::Status::kQpFailed);
+  const ControlOutput g = GeometricController(p).compute(far, s);
+  EXPECT_EQ(sp.status, MultirotorSetpoint::Status::kOk);
+  EXPECT_TRUE(sp.R_WB_des.isApprox(g.R_WB_des));
+  EXPECT_DOUBLE_EQ(sp.thrust_N, g.thrust_N);
+  // Between solves (100 Hz) the setpoint holds; at the next solve the count goes on.
+  ctrl.update(far, s, nanoseconds(0.005));
+  EXPECT_EQ(ctrl.failures(), 1u);
+  ctrl.update(far, s, nanoseconds(0.010));
+  EXPECT_EQ(ctrl.failures(), 2u);
+  // Bad input gives a level hover, flagged, and never throws.
+  MultirotorState bad = s;
+  bad.v_W.x() = std::nan("");
+  const MultirotorSetpoint h = ctrl.update(far, bad, nanoseconds(0.02));
+  EXPECT_EQ(h.status, MultirotorSetpoint::Status::kInvalidState);
+  EXPECT_NEAR(h.thrust_N, p.massKg() * 9.81, 1e-9);
 }

@@ -4,6 +4,7 @@ add_library(voxplore_control
   geometric_controller.cpp
   mixer.cpp
   nmpc.cpp
+  nmpc_controller.cpp
   quadrotor_params.cpp
 )
 add_library(voxplore::control ALIAS voxplore_control)

@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "voxplore/control/geometric_controller.hpp"
+#include "voxplore/control/nmpc_controller.hpp"
 #include "voxplore/core/error.hpp"
 
 namespace voxplore {
@@ -24,10 +25,11 @@ MultirotorSetpoint GeometricController::update(const FlatReference& reference, c
   return s;
 }
 
-std::vector<std::string> builtinControllerNames() { return {"geometric"}; }
+std::vector<std::string> builtinControllerNames() { return {"geometric", "nmpc"}; }
 
 std::unique_ptr<MultirotorController> createController(const std::string& name, const QuadrotorParams& params) {
   if (name == "geometric") return std::make_unique<GeometricController>(params);
+  if (name == "nmpc") return std::make_unique<NmpcController>(params);
   std::ostringstream os;
   os << "unknown controller '" << name << "'; known controllers:";
   for (const std::string& n : builtinControllerNames()) os << ' ' << n;

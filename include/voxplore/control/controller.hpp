@@ -5,6 +5,7 @@
 // simulator and the onboard binary hold a MultirotorController and never a specific one.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -40,6 +41,10 @@ struct MultirotorSetpoint {
   double thrust_N = 0.0;              ///< collective thrust along z_B, N
 };
 
+/// The reference at a time ahead of now (the trajectory being flown, then its end held), for
+/// controllers that look ahead.
+using ReferencePreview = std::function<FlatReference(TimeNs t)>;
+
 class MultirotorController {
  public:
   virtual ~MultirotorController() = default;
@@ -51,9 +56,13 @@ class MultirotorController {
   virtual MultirotorSetpoint update(const FlatReference& reference, const MultirotorState& state, TimeNs t) = 0;
   /// Forgets any internal state (integrators, warm starts) before a new flight.
   virtual void reset() {}
+  /// Where the reference is going: a controller that looks ahead (the NMPC) samples it over
+  /// its horizon; without one it holds the reference of now. The others ignore it.
+  virtual void setReferencePreview(ReferencePreview /*preview*/) {}
 };
 
-/// The controllers voxplore ships: "geometric" (GeometricController, rotor speeds).
+/// The controllers voxplore ships: "geometric" (GeometricController, rotor speeds) and "nmpc"
+/// (NmpcController, attitude and thrust).
 std::vector<std::string> builtinControllerNames();
 
 /// Creates a built-in controller for the vehicle `params`. Throws InvalidArgument naming
