@@ -237,6 +237,25 @@ TEST(ExplorationRun, ShortDeterministicRunReplaysExploresTheRoomAndWritesItsOutp
   for (const fs::path& p : {out_a, out_b, out_c}) fs::remove_all(p);
 }
 
+// The NMPC flies the room through the simulated flight controller's attitude loop, on the
+// mission's trajectories seen over its 2 s horizon.
+TEST(ExplorationRun, TheNmpcFliesTheRoomThroughTheAttitudeLoop) {
+  const Room room = smallRoom();
+  const ObservableVolume obs = computeObservableVolume(room.scene, room.mesh, room.scene.resolution_m);
+  ExplorationRunConfig cfg = deterministicConfig(1);
+  cfg.controller = "nmpc";
+  cfg.reconstruction = false;
+  ExplorationRun run(room.scene, room.mesh, cfg, obs, nullptr);
+  const ExplorationRunResult& r = run.run();
+  std::printf("small room with the NMPC: coverage %.4f in %.1f s (%s), %zu iterations, %llu fallbacks\n", r.coverage,
+              r.sim_duration_s, r.end_reason.c_str(), r.iterations,
+              static_cast<unsigned long long>(r.controller_fallbacks));
+  EXPECT_EQ(r.collisions, 0u) << "at " << r.collision_p_W.transpose() << ", t = " << r.collision_t_s;
+  EXPECT_EQ(r.end_reason, "exploration complete");
+  EXPECT_GE(r.coverage, 0.99);
+  EXPECT_EQ(r.controller_fallbacks, 0u);
+}
+
 TEST(ExplorationRun, CoverageCountsOnlyWhatASensorObservedNotTheBodySphere) {
   // The first seconds: take-off from the floor and the start of the turn. The body-sphere
   // step marks the voxels around the vehicle free (under it, where the camera never looks):

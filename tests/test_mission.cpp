@@ -346,3 +346,40 @@ TEST(Mission, SettingsOutOfRangeAreNamed) {
   c.planner_budget.time_s = 0.0;
   EXPECT_NE(message(c).find("planner_budget.time_s"), std::string::npos);
 }
+
+// The preview a look-ahead controller samples is what the mission then flies: through the
+// queued trajectories of a plan, then a hover at the last end.
+TEST(Mission, ThePreviewIsWhatTheMissionThenFlies) {
+  MissionConfig cfg;
+  Mission m(cfg);
+  const Vec3 start(0, 0, 1.2), mid(2, 0, 1.2), goal(2, 1.5, 1.2);
+  m.start(0, start, start, 0.0);
+  TimeNs t = 0;
+  PlanningRequest req;
+  ASSERT_GE(runUntilRequest(m, &t, &req), 0);
+  PlanResult plan;
+  plan.status = PlanResult::Status::kPlanned;
+  plan.trajectory.push_back(MinSnapTrajectory::plan({start, mid}, {0.0, 0.0}, cfg.limits));
+  plan.trajectory.push_back(MinSnapTrajectory::plan({mid, goal}, {0.0, 1.0}, cfg.limits));
+  const double total = plan.trajectory[0].duration() + plan.trajectory[1].duration();
+  ASSERT_TRUE(m.onPlan(plan, t));
+  // Sampled now for 0.1 s steps ahead, then flown tick by tick.
+  std::vector<std::pair<TimeNs, FlatReference>> preview;
+  for (double s = 0.0; s < total + 1.0; s += 0.1) preview.emplace_back(t + nanoseconds(s), m.previewAt(t + nanoseconds(s)));
+  std::size_t next = 0;
+  double worst = 0.0;
+  for (TimeNs k = t; next < preview.size(); k += kMs) {
+    const MissionOutput out = m.update(k, poseAt(m.previewAt(k).p_W));
+    if (out.planning) break;  // the flight is over: a hover at its end, then the next request
+    while (next < preview.size() && preview[next].first <= k) {
+      if (preview[next].first == k) worst = std::max(worst, (preview[next].second.p_W - out.reference.p_W).norm());
+      ++next;
+    }
+  }
+  EXPECT_GT(next, static_cast<std::size_t>(total / 0.1) - 2);  // the whole flight was compared
+  EXPECT_LT(worst, 2e-3);  // to the next queued trajectory's start on the tick at or after the end
+  const FlatReference after = m.previewAt(t + nanoseconds(total + 5.0));
+  EXPECT_LT((after.p_W - goal).norm(), 1e-9);
+  EXPECT_NEAR(after.yaw_rad, 1.0, 1e-9);
+  EXPECT_EQ(after.v_W.norm(), 0.0);
+}

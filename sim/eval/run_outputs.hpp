@@ -73,6 +73,7 @@ struct ExplorationRunResult {
   /// Depth readings the noise model pushed to or past the range (or to zero or below):
   /// invalid, dropped by the integrator (DepthNoise::lastOutOfRange), over every frame.
   std::size_t depth_pixels_out_of_range = 0;
+  std::uint64_t controller_fallbacks = 0;  ///< MultirotorController::fallbacks() at the end
   std::size_t collisions = 0;
   Vec3 collision_p_W = Vec3::Zero();  ///< first contact, if any
   double collision_t_s = 0.0;

@@ -8,6 +8,7 @@
 
 #include "sim/sensors/depth_camera.hpp"
 #include "sim/sensors/sensor_noise.hpp"
+#include "sim/vehicle/attitude_loop.hpp"
 #include "sim/vehicle/quadrotor.hpp"
 #include "voxplore/control/controller.hpp"
 #include "voxplore/core/error.hpp"
@@ -50,6 +51,7 @@ struct ExplorationRun::Impl {
   QuadrotorParams params;  ///< hummingbird, with the scene's collision radius
   Quadrotor quad;
   std::unique_ptr<MultirotorController> controller;
+  std::unique_ptr<AttitudeLoop> attitude_loop;  ///< for a controller that commands attitude and thrust
   std::unique_ptr<ExplorationPlanner> planner;
   Mission mission;
   ExplorationRunResult result;
@@ -83,9 +85,11 @@ struct ExplorationRun::Impl {
         mission(missionConfigOf(s, c)) {
     T_BC.linear() = R_BC_optical();
     quad.setScene(mesh);
-    if (controller->outputKind() != MultirotorSetpoint::Kind::kRotorSpeeds)
-      throw InvalidArgument("controller '" + cfg.controller +
-                            "' commands an attitude and a thrust; the simulated vehicle takes rotor speeds");
+    // A controller that commands an attitude and a thrust flies through the simulated flight
+    // controller's attitude loop, as it would on a PX4 or ArduPilot vehicle.
+    if (controller->outputKind() == MultirotorSetpoint::Kind::kAttitudeThrust)
+      attitude_loop = std::make_unique<AttitudeLoop>(params);
+    controller->setReferencePreview([this](TimeNs t) { return mission.previewAt(t); });
     registerBuiltinPlanners();
     planner = PlannerRegistry::instance().create(cfg.planner, cfg.planner_params);
     const OccupancyMap& map = mapper.map();
@@ -338,7 +342,9 @@ struct ExplorationRun::Impl {
         ctrl_state.R_WB = T_WB_est.linear();
       }
       const MultirotorSetpoint sp = controller->update(cmd.reference, ctrl_state, t);
-      quad.commandRotorSpeeds(sp.rotor_speeds_radps);
+      // The flight controller's inner loop runs on its own attitude and rates (its IMU), not
+      // on the odometry.
+      quad.commandRotorSpeeds(attitude_loop ? attitude_loop->update(sp, s.multirotor(), dt) : sp.rotor_speeds_radps);
       if (!quad.step(dt)) {
         mission.abort("collision");
         result.end_reason = "collision";
@@ -385,6 +391,7 @@ struct ExplorationRun::Impl {
     result.t95_s = timeTo(0.95);
     result.t99_s = timeTo(0.99);
     result.iterations = mission.iterations();
+    result.controller_fallbacks = controller->fallbacks();
     if (scoring) {
       // The map's truth for RMSE is the scene mesh (eq. 3.10); recall etc. use the ground truth.
       result.reconstruction = scoreReconstruction(recon.surfacePoints(), *ground_truth_index, scene_mesh);

@@ -16,7 +16,7 @@ struct ExplorationRunConfig {
   double time_budget_s = 0.0;        ///< simulated seconds; 0 takes the scene's time budget
   std::string planner = "splat";     ///< name in PlannerRegistry
   PlannerParams planner_params;      ///< planner settings (validated by the planner)
-  std::string controller = "geometric";  ///< builtinControllerNames(); must command rotor speeds
+  std::string controller = "geometric";  ///< builtinControllerNames(): "geometric" or "nmpc" (through the attitude loop)
 
   /// Deterministic mode: each planner iteration is charged `modelled_planning_time_s` instead
   /// of its measured compute time, and RRT* stops on an iteration count

@@ -1,5 +1,7 @@
 #include "voxplore/mission/mission.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 #include <exception>
 #include <utility>
@@ -116,6 +118,31 @@ FlatReference Mission::reference(TimeNs t) const {
   r.yaw_rad = s.yaw;
   r.yaw_rate_radps = s.yaw_rate;
   return r;
+}
+
+FlatReference Mission::previewAt(TimeNs t) const {
+  if (!trajectory_) return hold_;
+  auto flat = [](const TrajectoryPoint& s) {
+    FlatReference r;
+    r.p_W = s.p;
+    r.v_W = s.v;
+    r.a_W = s.a;
+    r.j_W = s.jerk;
+    r.yaw_rad = s.yaw;
+    r.yaw_rate_radps = s.yaw_rate;
+    return r;
+  };
+  double tau = std::max(secondsBetween(trajectory_t0_, t), 0.0);
+  if (tau < trajectory_->duration()) return flat(trajectory_->sample(tau));
+  tau -= trajectory_->duration();
+  const MinSnapTrajectory* last = &*trajectory_;
+  for (const MinSnapTrajectory& q : queued_) {
+    last = &q;
+    if (tau < q.duration()) return flat(q.sample(tau));
+    tau -= q.duration();
+  }
+  const TrajectoryPoint end = last->sample(last->duration());
+  return FlatReference::hover(end.p, end.yaw);
 }
 
 MissionOutput Mission::update(TimeNs t, const Transform& T_WB_est) {

@@ -5,6 +5,7 @@
 // simulator and the onboard binary hold a MultirotorController and never a specific one.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -59,6 +60,9 @@ class MultirotorController {
   /// Where the reference is going: a controller that looks ahead (the NMPC) samples it over
   /// its horizon; without one it holds the reference of now. The others ignore it.
   virtual void setReferencePreview(ReferencePreview /*preview*/) {}
+  /// Control ticks since the last reset that flew a fallback command instead of the
+  /// controller's own (the NMPC's solver failed); 0 for a controller without one.
+  virtual std::uint64_t fallbacks() const { return 0; }
 };
 
 /// The controllers voxplore ships: "geometric" (GeometricController, rotor speeds) and "nmpc"

@@ -39,6 +39,7 @@ class NmpcController : public MultirotorController {
   MultirotorSetpoint update(const FlatReference& reference, const MultirotorState& state, TimeNs t) override;
   void reset() override;
   void setReferencePreview(ReferencePreview preview) override { preview_ = std::move(preview); }
+  std::uint64_t fallbacks() const override { return failures_; }
 
   /// Solver failures (each flown by the geometric fallback) since the last reset, and in a row.
   std::uint64_t failures() const { return failures_; }

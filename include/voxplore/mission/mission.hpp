@@ -122,6 +122,11 @@ class Mission {
   /// Ends the mission now (the caller's reasons: time budget, collision, a failsafe).
   void abort(const std::string& reason);
 
+  /// The reference at time t (not before the last update) as the mission will fly it if
+  /// nothing changes: the current trajectory, then the queued ones, then a hover at the last
+  /// end. For controllers that look ahead (MultirotorController::setReferencePreview).
+  FlatReference previewAt(TimeNs t) const;
+
   MissionPhase phase() const { return phase_; }
   const char* phaseName() const { return missionPhaseName(phase_); }
   bool done() const { return phase_ == MissionPhase::kDone; }
