@@ -26,6 +26,7 @@ add_subdirectory(src/lattice)
 add_subdirectory(src/planning)
 add_subdirectory(src/control)
 add_subdirectory(src/mission)
+add_subdirectory(src/sysid)
 add_subdirectory(sim)
 add_subdirectory(fuzz)
 

@@ -60,6 +60,7 @@ voxplore_add_test(test_goal_extractor voxplore::lattice)
 voxplore_add_test(test_quadrotor voxplore::sim_vehicle voxplore::sim_world)
 voxplore_add_test(test_controller voxplore::control voxplore::planning voxplore::sim_vehicle)
 voxplore_add_test(test_nmpc voxplore::control voxplore::planning voxplore::sim_vehicle)
+voxplore_add_test(test_sysid voxplore::sysid)
 
 # Planning components.
 voxplore_add_test(test_min_snap voxplore::planning)
