@@ -44,10 +44,11 @@ voxplore_set_warnings(voxplore_sim_sensors)
 add_library(voxplore_sim_vehicle
   vehicle/attitude_loop.cpp
   vehicle/quadrotor.cpp
+  vehicle/sysid_flight.cpp
 )
 add_library(voxplore::sim_vehicle ALIAS voxplore_sim_vehicle)
 target_include_directories(voxplore_sim_vehicle PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(voxplore_sim_vehicle PUBLIC voxplore::core voxplore::recon voxplore::control voxplore::sim_world
+target_link_libraries(voxplore_sim_vehicle PUBLIC voxplore::core voxplore::recon voxplore::control voxplore::sysid voxplore::sim_world
                       PRIVATE PkgConfig::ODE)
 voxplore_set_warnings(voxplore_sim_vehicle)
 

@@ -59,7 +59,7 @@ voxplore_add_test(test_goal_extractor voxplore::lattice)
 # Simulator and control components.
 voxplore_add_test(test_quadrotor voxplore::sim_vehicle voxplore::sim_world)
 voxplore_add_test(test_controller voxplore::control voxplore::planning voxplore::sim_vehicle)
-voxplore_add_test(test_nmpc voxplore::control voxplore::planning voxplore::sim_vehicle)
+voxplore_add_test(test_nmpc voxplore::control voxplore::planning voxplore::sim_vehicle voxplore::sysid)
 voxplore_add_test(test_sysid voxplore::sysid)
 
 # Planning components.
@@ -123,6 +123,15 @@ voxplore_cli_test(cli_out_of_memory_is_an_error fail "error: out of memory"
                   sh -c "rm -rf \"$2\" && ulimit -v 500000 && VOXPLORE_CACHE_DIR=\"$2\" exec \"$0\" --deterministic --time-budget 5 --quiet --no-plot --out \"$1\""
                   ${sim_exe} ${cli_out}/oom ${CMAKE_CURRENT_BINARY_DIR}/cli_cache_oom)
 voxplore_cli_test(cli_list ok "scenes: maze, offices_a.*planners: splat" ${sim_exe} --list)
+# The identification flight writes its log; the fit reads it and writes a run config for the
+# NMPC; a malformed log is refused naming the line.
+voxplore_cli_test(cli_sysid_flight ok "identification flight .60 s, seed 2. logged to" ${sim_exe} --sysid-flight ${cli_out}/sysid.csv --seed 2)
+set_tests_properties(cli_sysid_flight PROPERTIES FIXTURES_SETUP sysid_log)
+set(VOXPLORE_CLI_FILES ${cli_out}/sysid_nmpc.yaml)
+voxplore_cli_test(cli_sysid_fit ok "roll:  tau 0\\.1[0-9]+ .*pitch: tau 0\\.1[0-9]+ .*run config in" ${sim_exe} sysid ${cli_out}/sysid.csv --yaml ${cli_out}/sysid_nmpc.yaml)
+unset(VOXPLORE_CLI_FILES)
+set_tests_properties(cli_sysid_fit PROPERTIES FIXTURES_REQUIRED sysid_log)
+voxplore_cli_test(cli_sysid_bad_log fail "bad_log.csv:1: the header must be 't_s,roll_cmd_rad" ${sim_exe} sysid ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_log.csv)
 set(VOXPLORE_CLI_FILES ${cli_out}/short/summary.json ${cli_out}/short/volume.csv ${cli_out}/short/iterations.csv
     ${cli_out}/short/trajectory.csv ${cli_out}/short/map.vxm ${cli_out}/short/occupied.ply ${cli_out}/short/volume.png)
 voxplore_cli_test(cli_short_maze_run ok "\"scene\": \"maze\".*outputs in" ${sim_exe} --deterministic --time-budget 20 --quiet --out ${cli_out}/short)

@@ -15,6 +15,8 @@
 #include "voxplore/planning/min_snap_trajectory.hpp"
 #include "sim/vehicle/attitude_loop.hpp"
 #include "sim/vehicle/quadrotor.hpp"
+#include "sim/vehicle/sysid_flight.hpp"
+#include "voxplore/sysid/attitude_sysid.hpp"
 #include "voxplore/core/error.hpp"
 
 using namespace voxplore;
@@ -480,4 +482,74 @@ TEST(NmpcController, ASolverFailureFliesTheGeometricAttitudeAndIsCounted) {
   const MultirotorSetpoint h = ctrl.update(far, bad, nanoseconds(0.02));
   EXPECT_EQ(h.status, MultirotorSetpoint::Status::kInvalidState);
   EXPECT_NEAR(h.thrust_N, p.massKg() * 9.81, 1e-9);
+}
+
+// The identification flight through the simulated attitude loop gives the NMPC its model: the
+// loop answers like a first-order lag of about 1 / k_attitude, and the NMPC flown with the
+// identified model tracks the figure-eight within 5 cm.
+TEST(NmpcClosedLoop, TheIdentifiedAttitudeLoopFliesTheFigureEight) {
+  sim::SysidFlightConfig fc;
+  fc.seed = 3;
+  const AttitudeLog log = sim::flySysidPattern(fc);
+  const AttitudeFit fit = identifyAttitudeLoop(log);
+  std::printf("%s", fit.report.c_str());
+  ASSERT_TRUE(fit.converged);
+  EXPECT_GT(fit.roll.tau_s, 0.1);
+  EXPECT_LT(fit.roll.tau_s, 0.3);
+  EXPECT_NEAR(fit.roll.gain, 1.0, 0.1);
+  EXPECT_NEAR(fit.pitch.tau_s, fit.roll.tau_s, 0.02);  // the vehicle is symmetric
+  EXPECT_LT(fit.roll.rms_residual_rad, 0.01);
+  const QuadrotorParams p;
+  NmpcControllerConfig c = NmpcControllerConfig::forVehicle(p);
+  c.model.tau_roll_s = fit.roll.tau_s;
+  c.model.gain_roll = fit.roll.gain;
+  c.model.tau_pitch_s = fit.pitch.tau_s;
+  c.model.gain_pitch = fit.pitch.gain;
+  NmpcController ctrl(p, c);
+  const MinSnapTrajectory traj = figureEight();
+  sim::AttitudeLoop loop(p);
+  sim::Quadrotor quad(p);
+  sim::QuadrotorState s0;
+  s0.p_W = traj.sample(0.0).p;
+  s0.rotor_speeds_radps.fill(p.hoverRotorSpeedRadps());
+  quad.reset(s0);
+  auto at = [&](TimeNs t) { return flatOf(traj.sample(std::min(secondsBetween(0, t), traj.duration()))); };
+  ctrl.setReferencePreview(at);
+  double sum2 = 0.0;
+  const int n = static_cast<int>(traj.duration() / 1e-3);
+  for (int k = 0; k < n; ++k) {
+    const TimeNs t = nanoseconds(k * 1e-3);
+    const sim::QuadrotorState s = quad.state();
+    sum2 += (s.p_W - at(t).p_W).squaredNorm();
+    quad.commandRotorSpeeds(loop.update(ctrl.update(at(t), s.multirotor(), t), s.multirotor(), 1e-3));
+    ASSERT_TRUE(quad.step(1e-3));
+  }
+  const double rmse = std::sqrt(sum2 / n);
+  std::printf("figure-eight with the identified model: RMSE %.4f m\n", rmse);
+  EXPECT_LT(rmse, 0.05);
+  EXPECT_EQ(ctrl.failures(), 0u);
+}
+
+TEST(NmpcController, SettingsFromTheRunConfigAreReadAndBadOnesNamed) {
+  const QuadrotorParams p;
+  const NmpcControllerConfig c =
+      NmpcControllerConfig::fromParams(p, {{"tau_roll_s", "0.15"}, {"horizon", "25"}, {"q_position", "80"}});
+  EXPECT_EQ(c.model.tau_roll_s, 0.15);
+  EXPECT_EQ(c.solver.horizon, 25);
+  EXPECT_EQ(c.solver.q_diag[1], 80.0);
+  EXPECT_EQ(c.model.drag_per_s.x(), NmpcControllerConfig::forVehicle(p).model.drag_per_s.x());
+  auto message = [&](const std::map<std::string, std::string>& m) {
+    try {
+      NmpcControllerConfig::fromParams(p, m);
+    } catch (const InvalidArgument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message({{"tau_rol_s", "0.1"}}).find("unknown setting 'tau_rol_s'; known: tau_roll_s"), std::string::npos);
+  EXPECT_NE(message({{"gain_roll", "fast"}}).find("gain_roll = 'fast' is not a number"), std::string::npos);
+  EXPECT_NE(message({{"horizon", "2.5"}}).find("must be a whole number"), std::string::npos);
+  EXPECT_NE(message({{"tau_pitch_s", "0"}}).find("tau_pitch_s"), std::string::npos);
+  EXPECT_EQ(createController("nmpc", p, {{"rate_hz", "50"}})->outputKind(), MultirotorSetpoint::Kind::kAttitudeThrust);
+  EXPECT_THROW(createController("geometric", p, {{"rate_hz", "50"}}), InvalidArgument);
 }

@@ -12,13 +12,15 @@
 #include <string>
 #include <vector>
 
-#include "sim/sitl/exploration_run.hpp"
 #include "sim/eval/ground_truth.hpp"
 #include "sim/eval/report.hpp"
+#include "sim/sitl/exploration_run.hpp"
+#include "sim/vehicle/sysid_flight.hpp"
 #include "sim/world/scene.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/planning/builtin_planners.hpp"
 #include "voxplore/planning/planners/splat_planner.hpp"
+#include "voxplore/sysid/attitude_sysid.hpp"
 
 using namespace voxplore;
 namespace fs = std::filesystem;
@@ -120,6 +122,15 @@ int main(int argc, char** argv) {
   app.add_flag("--no-reconstruction", no_reconstruction, "no reconstruction TSDF and no recall / F-score / RMSE");
   app.add_flag("--quiet", quiet, "no progress line");
   app.add_flag("--list", list, "list the known scenes and planners, then exit");
+  std::string sysid_flight_log;
+  app.add_option("--sysid-flight", sysid_flight_log,
+                 "fly the attitude-identification pattern (free space, 60 s of random roll and pitch steps through the "
+                 "flight controller's attitude loop, seeded by --seed), write its log to this CSV, then exit");
+  // voxplore-sim sysid LOG [--yaml OUT]: the attitude loop identified from a log.
+  CLI::App* sysid = app.add_subcommand("sysid", "identify the attitude loop (time constants, gains) from a flight log");
+  std::string sysid_log, sysid_yaml;
+  sysid->add_option("log", sysid_log, "log CSV (docs/outputs.md, attitude identification log)")->required();
+  sysid->add_option("--yaml", sysid_yaml, "write a run config flying the NMPC with the identified model");
   // voxplore-sim report [--out DIR] RUN_DIR...: the thesis' tables and figures over runs.
   CLI::App* report = app.add_subcommand("report", "tables (thesis 4.1, 4.2) and plots over several run folders");
   std::string report_out = "out/report";
@@ -158,6 +169,49 @@ int main(int argc, char** argv) {
     }
   }
 
+  if (sysid->parsed()) {
+    try {
+      const AttitudeLog log = loadAttitudeLog(sysid_log);
+      const AttitudeFit fit = identifyAttitudeLoop(log);
+      std::printf("%s", fit.report.c_str());
+      if (!fit.converged) std::fprintf(stderr, "warning: the fit did not converge; see the solver report\n");
+      if (!sysid_yaml.empty()) {
+        const std::string tmp = sysid_yaml + ".tmp";
+        {
+          std::ofstream f(tmp);
+          char buf[512];
+          std::snprintf(buf, sizeof buf,
+                        "# The attitude loop identified from %s (voxplore-sim sysid)\ncontroller: nmpc\n"
+                        "controller_params:\n  tau_roll_s: %.5f\n  gain_roll: %.5f\n  tau_pitch_s: %.5f\n  gain_pitch: %.5f\n",
+                        sysid_log.c_str(), fit.roll.tau_s, fit.roll.gain, fit.pitch.tau_s, fit.pitch.gain);
+          f << buf;
+          if (!f) throw Error("cannot write " + tmp);
+        }
+        fs::rename(tmp, sysid_yaml);
+        std::printf("run config in %s\n", sysid_yaml.c_str());
+      }
+      return 0;
+    } catch (const std::bad_alloc&) {
+      std::fprintf(stderr, "error: out of memory while identifying\n");
+      return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "error: %s\n", e.what());
+      return 2;
+    }
+  }
+  if (!sysid_flight_log.empty()) {
+    try {
+      sim::SysidFlightConfig fc;
+      fc.seed = seed;
+      writeAttitudeLog(sim::flySysidPattern(fc), sysid_flight_log);
+      std::printf("identification flight (%.0f s, seed %llu) logged to %s\n", fc.duration_s,
+                  static_cast<unsigned long long>(seed), sysid_flight_log.c_str());
+      return 0;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "error: %s\n", e.what());
+      return 2;
+    }
+  }
   if (list) {
     std::printf("scenes: %s\nplanners: %s\n", joined(sim::builtinSceneNames()).c_str(),
                 joined(PlannerRegistry::instance().names()).c_str());

@@ -81,7 +81,7 @@ struct ExplorationRun::Impl {
         odometry_noise(odometryNoiseConfig(c), subSeed(c.seed, 2)),
         params(paramsFor(s)),
         quad(params, quadConfig(c)),
-        controller(createController(c.controller, params)),
+        controller(createController(c.controller, params, c.controller_params)),
         mission(missionConfigOf(s, c)) {
     T_BC.linear() = R_BC_optical();
     quad.setScene(mesh);

@@ -134,7 +134,16 @@ ExplorationRunConfig parseRunConfigText(const std::string& text, const std::stri
     else if (key == "reconstruction_truncation_m") as(&c.reconstruction_tsdf.truncation_m, "a number (metres)");
     else if (key == "ground_truth_min_z_m") as(&c.ground_truth_min_z_m, "a number (metres)");
     else if (key == "ground_truth_max_z_m") as(&c.ground_truth_max_z_m, "a number (metres)");
-    else if (key == "planner_params") {
+    else if (key == "controller_params") {
+      if (!v.IsMap()) throw FormatError(where(v) + ": controller_params must be a map of controller settings");
+      for (const auto& p : v) {
+        if (!p.first.IsScalar())
+          throw FormatError(where(p.first) + ": a controller setting's name must be a plain word");
+        if (!p.second.IsScalar())
+          throw FormatError(where(p.second) + ": controller_params." + p.first.as<std::string>() + " must be a scalar");
+        c.controller_params[p.first.as<std::string>()] = p.second.as<std::string>();
+      }
+    } else if (key == "planner_params") {
       if (!v.IsMap()) throw FormatError(where(v) + ": planner_params must be a map of planner settings");
       for (const auto& p : v) {
         if (!p.first.IsScalar())
@@ -145,7 +154,7 @@ ExplorationRunConfig parseRunConfigText(const std::string& text, const std::stri
       }
     } else {
       throw FormatError(where(kv.first) + ": unknown key '" + key +
-                        "'; allowed: seed, time_budget_s, planner, planner_params, controller, deterministic, "
+                        "'; allowed: seed, time_budget_s, planner, planner_params, controller, controller_params, deterministic, "
                         "modelled_planning_time_s, deterministic_rrt_iterations, dynamics_rate_hz, odometry_rate_hz, "
                         "depth_rate_hz, edf_period_s, volume_period_s, depth_noise, odometry_noise, "
                         "control_on_odometry, planning_margin_voxels, tracking_margin_m, edf_clip_m, planner_time_budget_s, render_threads, "

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <string>
 
 #include "voxplore/planning/exploration_planner.hpp"
@@ -16,6 +17,8 @@ struct ExplorationRunConfig {
   double time_budget_s = 0.0;        ///< simulated seconds; 0 takes the scene's time budget
   std::string planner = "splat";     ///< name in PlannerRegistry
   PlannerParams planner_params;      ///< planner settings (validated by the planner)
+  /// The controller's own settings (NmpcControllerConfig::fromParams), as text.
+  std::map<std::string, std::string> controller_params;
   std::string controller = "geometric";  ///< builtinControllerNames(): "geometric" or "nmpc" (through the attitude loop)
 
   /// Deterministic mode: each planner iteration is charged `modelled_planning_time_s` instead

@@ -27,9 +27,14 @@ MultirotorSetpoint GeometricController::update(const FlatReference& reference, c
 
 std::vector<std::string> builtinControllerNames() { return {"geometric", "nmpc"}; }
 
-std::unique_ptr<MultirotorController> createController(const std::string& name, const QuadrotorParams& params) {
-  if (name == "geometric") return std::make_unique<GeometricController>(params);
-  if (name == "nmpc") return std::make_unique<NmpcController>(params);
+std::unique_ptr<MultirotorController> createController(const std::string& name, const QuadrotorParams& params,
+                                                       const std::map<std::string, std::string>& settings) {
+  if (name == "geometric") {
+    if (!settings.empty())
+      throw InvalidArgument("controller 'geometric' takes no controller_params (got '" + settings.begin()->first + "')");
+    return std::make_unique<GeometricController>(params);
+  }
+  if (name == "nmpc") return std::make_unique<NmpcController>(params, NmpcControllerConfig::fromParams(params, settings));
   std::ostringstream os;
   os << "unknown controller '" << name << "'; known controllers:";
   for (const std::string& n : builtinControllerNames()) os << ' ' << n;

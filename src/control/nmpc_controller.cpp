@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "voxplore/core/error.hpp"
 #include "voxplore/core/validation.hpp"
 
 namespace voxplore {
@@ -30,6 +31,67 @@ NmpcControllerConfig NmpcControllerConfig::forVehicle(const QuadrotorParams& par
   NmpcControllerConfig c;
   const Vec3 d = GeometricController::rotorDragPerMass(params);
   c.model.drag_per_s = Vec3(d.x(), d.y(), 0.0);
+  return c;
+}
+
+NmpcControllerConfig NmpcControllerConfig::fromParams(const QuadrotorParams& params,
+                                                      const std::map<std::string, std::string>& settings) {
+  NmpcControllerConfig c = forVehicle(params);
+  auto number = [](const std::string& key, const std::string& text) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != text.size() || !std::isfinite(v))
+      throw InvalidArgument("nmpc controller: " + key + " = '" + text + "' is not a number");
+    return v;
+  };
+  auto count = [&](const std::string& key, const std::string& text) {
+    const double v = number(key, text);
+    if (v != std::floor(v) || v < 0.0 || v > 1e6)
+      throw InvalidArgument("nmpc controller: " + key + " = '" + text + "' must be a whole number in [0, 1e6]");
+    return static_cast<int>(v);
+  };
+  for (const auto& [key, value] : settings) {
+    if (key == "tau_roll_s") c.model.tau_roll_s = number(key, value);
+    else if (key == "tau_pitch_s") c.model.tau_pitch_s = number(key, value);
+    else if (key == "gain_roll") c.model.gain_roll = number(key, value);
+    else if (key == "gain_pitch") c.model.gain_pitch = number(key, value);
+    else if (key == "drag_x_per_s") c.model.drag_per_s.x() = number(key, value);
+    else if (key == "drag_y_per_s") c.model.drag_per_s.y() = number(key, value);
+    else if (key == "drag_z_per_s") c.model.drag_per_s.z() = number(key, value);
+    else if (key == "horizon") c.solver.horizon = count(key, value);
+    else if (key == "step_s") c.solver.step_s = number(key, value);
+    else if (key == "q_position") c.solver.q_diag.head<3>().setConstant(number(key, value));
+    else if (key == "q_velocity") c.solver.q_diag.segment<3>(3).setConstant(number(key, value));
+    else if (key == "q_tilt") c.solver.q_diag.segment<2>(6).setConstant(number(key, value));
+    else if (key == "q_yaw") c.solver.q_diag[8] = number(key, value);
+    else if (key == "r_tilt") c.solver.r_diag.head<2>().setConstant(number(key, value));
+    else if (key == "r_yaw_rate") c.solver.r_diag[2] = number(key, value);
+    else if (key == "r_thrust") c.solver.r_diag[3] = number(key, value);
+    else if (key == "terminal_factor") c.solver.terminal_factor = number(key, value);
+    else if (key == "roll_max_rad") c.solver.roll_max_rad = number(key, value);
+    else if (key == "pitch_max_rad") c.solver.pitch_max_rad = number(key, value);
+    else if (key == "yaw_rate_max_radps") c.solver.yaw_rate_max_radps = number(key, value);
+    else if (key == "thrust_min_mps2") c.solver.thrust_min_mps2 = number(key, value);
+    else if (key == "thrust_max_mps2") c.solver.thrust_max_mps2 = number(key, value);
+    else if (key == "max_qp_iterations") c.solver.max_qp_iterations = count(key, value);
+    else if (key == "rate_hz") c.rate_hz = number(key, value);
+    else if (key == "observer_gain_v_per_s") c.observer_gain_v_per_s = number(key, value);
+    else if (key == "observer_gain_d_per_s2") c.observer_gain_d_per_s2 = number(key, value);
+    else if (key == "max_disturbance_mps2") c.max_disturbance_mps2 = number(key, value);
+    else
+      throw InvalidArgument("nmpc controller: unknown setting '" + key +
+                            "'; known: tau_roll_s, tau_pitch_s, gain_roll, gain_pitch, drag_x_per_s, drag_y_per_s, "
+                            "drag_z_per_s, horizon, step_s, q_position, q_velocity, q_tilt, q_yaw, r_tilt, r_yaw_rate, "
+                            "r_thrust, terminal_factor, roll_max_rad, pitch_max_rad, yaw_rate_max_radps, "
+                            "thrust_min_mps2, thrust_max_mps2, max_qp_iterations, rate_hz, observer_gain_v_per_s, "
+                            "observer_gain_d_per_s2, max_disturbance_mps2");
+  }
+  c.validate();
   return c;
 }
 

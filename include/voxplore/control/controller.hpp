@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -71,6 +72,9 @@ std::vector<std::string> builtinControllerNames();
 
 /// Creates a built-in controller for the vehicle `params`. Throws InvalidArgument naming
 /// `name` and listing the known controllers if it is unknown, or naming a bad parameter.
-std::unique_ptr<MultirotorController> createController(const std::string& name, const QuadrotorParams& params);
+/// `settings` are the controller's own (the run config's controller_params; see
+/// NmpcControllerConfig::fromParams); the geometric controller takes none.
+std::unique_ptr<MultirotorController> createController(const std::string& name, const QuadrotorParams& params,
+                                                       const std::map<std::string, std::string>& settings = {});
 
 }  // namespace voxplore

@@ -7,6 +7,8 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <string>
 
 #include "voxplore/control/controller.hpp"
 #include "voxplore/control/geometric_controller.hpp"
@@ -26,6 +28,9 @@ struct NmpcControllerConfig {
   void validate() const;
   /// The model's drag from the vehicle's rotor drag (GeometricController::rotorDragPerMass).
   static NmpcControllerConfig forVehicle(const QuadrotorParams& params);
+  /// forVehicle() with the run config's `controller_params` applied (numbers as text; the
+  /// keys are listed in the error for an unknown one). Throws InvalidArgument naming the key.
+  static NmpcControllerConfig fromParams(const QuadrotorParams& params, const std::map<std::string, std::string>& settings);
 };
 
 class NmpcController : public MultirotorController {
