@@ -78,7 +78,7 @@ voxplore_add_test(test_splat_planner voxplore::planning voxplore::sim_world voxp
 voxplore_add_test(test_reconstruction voxplore::recon voxplore::sim_eval voxplore::sim_sensors voxplore::sim_world)
 
 voxplore_add_test(test_report voxplore::sim_eval)
-voxplore_add_test(test_run_outputs voxplore::sim_eval yaml-cpp)
+voxplore_add_test(test_run_outputs voxplore::sim_eval voxplore::sysid yaml-cpp)
 target_compile_definitions(test_run_outputs PRIVATE VOXPLORE_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 voxplore_add_test(test_fuzz_inputs voxplore_fuzz_harnesses)
 target_compile_definitions(test_fuzz_inputs PRIVATE VOXPLORE_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz")

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "sim/eval/run_outputs.hpp"
+#include "voxplore/sysid/attitude_sysid.hpp"
 #include "voxplore/core/occupancy_map.hpp"
 
 using namespace voxplore;
@@ -142,4 +143,13 @@ TEST(RunOutputs, FilesMatchTheSchemaInDocsOutputsMd) {
     EXPECT_TRUE(s["time_to_99_s"].IsNull());
   }
   fs::remove_all(dir);
+}
+
+// The identification log's header is the documented table, column for column.
+TEST(RunOutputs, TheAttitudeLogHeaderIsTheDocumentedOne) {
+  const auto docs = schema();
+  ASSERT_TRUE(docs.count("Attitude identification log"));
+  std::string documented;
+  for (const Field& f : docs.at("Attitude identification log")) documented += (documented.empty() ? "" : ",") + f.name;
+  EXPECT_EQ(documented, voxplore::kAttitudeLogHeader);
 }
