@@ -27,3 +27,7 @@ voxplore_set_warnings(bench_sim)
 add_executable(bench_global_search bench_global_search.cpp)
 target_link_libraries(bench_global_search PRIVATE voxplore::planning voxplore::sim_world voxplore::sim_sensors)
 voxplore_set_warnings(bench_global_search)
+
+add_executable(bench_nmpc bench_nmpc.cpp)
+target_link_libraries(bench_nmpc PRIVATE voxplore::control voxplore::planning voxplore::sim_vehicle voxplore::sysid)
+voxplore_set_warnings(bench_nmpc)
