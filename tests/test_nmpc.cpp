@@ -376,10 +376,12 @@ struct Flight {
 /// Flies `traj` (then holds its end for `hold_s`) with the NMPC through the attitude loop at
 /// 1 kHz on the simulated quadrotor `vehicle`; the controller believes the vehicle is `nominal`.
 Flight flyNmpc(const MinSnapTrajectory& traj, const QuadrotorParams& nominal, const QuadrotorParams& vehicle,
-               double hold_s) {
+               double hold_s, const Vec3& wind_W = Vec3::Zero()) {
   NmpcController ctrl(nominal);
   sim::AttitudeLoop loop(vehicle);
-  sim::Quadrotor quad(vehicle);
+  sim::QuadrotorSimConfig qc;
+  qc.wind_W = wind_W;
+  sim::Quadrotor quad(vehicle, qc);
   sim::QuadrotorState s0;
   s0.p_W = traj.sample(0.0).p;
   s0.R_WB = bodyPose(Vec3::Zero(), traj.sample(0.0).yaw).linear();
@@ -452,6 +454,22 @@ TEST(NmpcClosedLoop, AHeavierVehicleIsCompensatedByTheDisturbanceEstimate) {
   EXPECT_LT(f.final_error_m, 0.05);
   // At rest the thrust believed to give u·m_nominal gives (m_nominal / m) of it: d = g (1 − m / m_nominal).
   EXPECT_NEAR(f.disturbance_W.z(), 9.81 * (1.0 - heavy.massKg() / nominal.massKg()), 0.1);
+  EXPECT_EQ(f.failures, 0u);
+}
+
+TEST(NmpcClosedLoop, ASteadyWindIsCompensatedByTheDisturbanceEstimate) {
+  const MinSnapTrajectory traj = figureEight();
+  const QuadrotorParams p;
+  const Vec3 wind(2.0, -0.5, 0.0);  // 2.06 m/s
+  const Flight f = flyNmpc(traj, p, p, 3.0, wind);
+  const Flight calm = flyNmpc(traj, p, p, 3.0);
+  std::printf("NMPC in a %.2f m/s wind: RMSE %.4f m (calm %.4f m), end error %.4f m after 3 s of hold, d = %.3f %.3f "
+              "%.3f m/s²\n",
+              wind.norm(), f.rmse_m, calm.rmse_m, f.final_error_m, f.disturbance_W.x(), f.disturbance_W.y(),
+              f.disturbance_W.z());
+  EXPECT_LT(f.final_error_m, 0.05);
+  EXPECT_LT(f.rmse_m, 0.1);
+  EXPECT_GT(f.disturbance_W.x(), 0.05);  // the wind pushes along +x: the estimate says so
   EXPECT_EQ(f.failures, 0u);
 }
 

@@ -75,6 +75,7 @@ void QuadrotorSimConfig::validate() const {
   if (!(step_rate_hz >= 500.0 && step_rate_hz <= 1.0e6)) bad("quadrotor_sim.step_rate_hz", step_rate_hz, "[500, 1e6] Hz");
   if (!(collision_cell_m == 0.0 || (collision_cell_m >= 0.01 && collision_cell_m <= 1000.0)))
     bad("quadrotor_sim.collision_cell_m", collision_cell_m, "0 (automatic) or [0.01, 1000] m");
+  if (!wind_W.allFinite() || wind_W.norm() > 30.0) bad("quadrotor_sim.wind_W", wind_W.norm(), "a finite wind of at most 30 m/s");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -167,7 +168,8 @@ struct Quadrotor::Impl {
   // start of the sub-step and the rotor speeds over it.
   void applyForces(const Mat3& R_WB, const Vec3& v_W, const Vec3& w_B) {
     Vec3 force_B = Vec3::Zero(), torque_B = Vec3::Zero();
-    const Vec3 v_B = R_WB.transpose() * v_W;
+    const Vec3 v_air_W = v_W - config.wind_W;  // the drag acts on the velocity through the air
+    const Vec3 v_B = R_WB.transpose() * v_air_W;
     for (int i = 0; i < QuadrotorParams::kNumRotors; ++i) {
       const double w = speeds[i];
       const double f = params.motor_constant * w * w;
@@ -192,7 +194,7 @@ struct Quadrotor::Impl {
     dBodyAddRelForce(body, force_B.x(), force_B.y(), force_B.z());
     dBodyAddRelTorque(body, torque_B.x(), torque_B.y(), torque_B.z());
     if (config.linear_drag && params.linear_drag_coefficient > 0.0) {
-      const Vec3 drag_W = -params.linear_drag_coefficient * v_W;
+      const Vec3 drag_W = -params.linear_drag_coefficient * v_air_W;
       dBodyAddForce(body, drag_W.x(), drag_W.y(), drag_W.z());
     }
   }

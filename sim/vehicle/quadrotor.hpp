@@ -33,6 +33,8 @@ struct QuadrotorSimConfig {
   bool rolling_moment = true;    ///< per-rotor rolling moment -s_i c_r ω v_⊥ (RotorS motor model)
   bool linear_drag = true;       ///< fuselage drag -c v_W (params.linear_drag_coefficient)
   bool gravity = true;
+  /// Steady wind, m/s in W: the rotor and fuselage drag act on the velocity relative to the air.
+  Vec3 wind_W = Vec3::Zero();
   bool stop_on_contact = true;   ///< a contact ends the run: step() stops at the contact sub-step
   /// Edge of the collision grid's cells, m; 0 picks max(1 m, 2 × collision radius).
   double collision_cell_m = 0.0;
