@@ -383,3 +383,26 @@ TEST(Mission, ThePreviewIsWhatTheMissionThenFlies) {
   EXPECT_NEAR(after.yaw_rad, 1.0, 1e-9);
   EXPECT_EQ(after.v_W.norm(), 0.0);
 }
+
+// A hold asked mid-flight stops the committed flight where its reference is and plans again.
+TEST(Mission, AHoldStopsTheFlightWhereItsReferenceIsAndPlansAgain) {
+  MissionConfig cfg;
+  Mission m(cfg);
+  const Vec3 start(0, 0, 1.2), goal(3, 0, 1.2);
+  m.start(0, start, start, 0.0);
+  TimeNs t = 0;
+  PlanningRequest req;
+  ASSERT_GE(runUntilRequest(m, &t, &req), 0);
+  EXPECT_FALSE(m.hold(t));  // nothing committed: nothing to stop
+  ASSERT_TRUE(m.onPlan(planned(start, goal, cfg.limits), t));
+  const TimeNs t_hold = t + nanoseconds(1.0);
+  const FlatReference before = m.previewAt(t_hold);
+  ASSERT_TRUE(m.hold(t_hold));
+  EXPECT_EQ(m.holds(), 1u);
+  const MissionOutput out = m.update(t_hold, poseAt(before.p_W));
+  EXPECT_LT((out.reference.p_W - before.p_W).norm(), 1e-9);
+  EXPECT_EQ(out.reference.v_W.norm(), 0.0);
+  EXPECT_TRUE(out.planning.has_value());  // plans again from the hold
+  EXPECT_GT(before.p_W.x(), 0.1);
+  EXPECT_LT(before.p_W.x(), 2.9);
+}

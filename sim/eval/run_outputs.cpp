@@ -94,6 +94,7 @@ std::string summaryJson(const ExplorationRunResult& r) {
   o << "  \"depth_frames\": " << r.depth_frames << ",\n";
   o << "  \"depth_pixels_out_of_range\": " << r.depth_pixels_out_of_range << ",\n";
   o << "  \"controller_fallbacks\": " << r.controller_fallbacks << ",\n";
+  o << "  \"controller_holds\": " << r.controller_holds << ",\n";
   o << "  \"collisions\": " << r.collisions;
   if (r.collisions > 0) {
     o << ",\n  \"first_collision\": {\"t_s\": " << num(r.collision_t_s) << ", \"p_W\": [" << num(r.collision_p_W.x())

@@ -74,6 +74,7 @@ struct ExplorationRunResult {
   /// invalid, dropped by the integrator (DepthNoise::lastOutOfRange), over every frame.
   std::size_t depth_pixels_out_of_range = 0;
   std::uint64_t controller_fallbacks = 0;  ///< MultirotorController::fallbacks() at the end
+  std::uint64_t controller_holds = 0;      ///< holds asked of the mission after 10 fallbacks in a row
   std::size_t collisions = 0;
   Vec3 collision_p_W = Vec3::Zero();  ///< first contact, if any
   double collision_t_s = 0.0;

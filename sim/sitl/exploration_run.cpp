@@ -63,6 +63,7 @@ struct ExplorationRun::Impl {
   // The planner's answer, delivered to the mission once its charged compute time has elapsed.
   bool thinking = false;
   std::int64_t think_until_k = 0;
+  int last_hold_streak = 0;  ///< the controller's fallback streak at the last hold asked
   PlanResult pending;
 
   Impl(const Scene& s, const TriangleMesh& mesh, const ExplorationRunConfig& c, const ObservableVolume& obs,
@@ -342,6 +343,15 @@ struct ExplorationRun::Impl {
         ctrl_state.R_WB = T_WB_est.linear();
       }
       const MultirotorSetpoint sp = controller->update(cmd.reference, ctrl_state, t);
+      // A controller failing solve after solve (10 in a row: 0.1 s of the NMPC) asks the
+      // mission to hold; the fallback flies the hold.
+      if (controller->consecutiveFallbacks() >= 10 && controller->consecutiveFallbacks() % 10 == 0 &&
+          controller->consecutiveFallbacks() != last_hold_streak) {
+        last_hold_streak = controller->consecutiveFallbacks();
+        if (mission.hold(t)) ++result.controller_holds;
+      } else if (controller->consecutiveFallbacks() == 0) {
+        last_hold_streak = 0;
+      }
       // The flight controller's inner loop runs on its own attitude and rates (its IMU), not
       // on the odometry.
       quad.commandRotorSpeeds(attitude_loop ? attitude_loop->update(sp, s.multirotor(), dt) : sp.rotor_speeds_radps);

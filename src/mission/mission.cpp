@@ -145,6 +145,16 @@ FlatReference Mission::previewAt(TimeNs t) const {
   return FlatReference::hover(end.p, end.yaw);
 }
 
+bool Mission::hold(TimeNs t) {
+  if (!trajectory_) return false;
+  const FlatReference now = reference(t);
+  hold_ = FlatReference::hover(now.p_W, now.yaw_rad);
+  trajectory_.reset();
+  queued_.clear();
+  ++holds_;
+  return true;
+}
+
 MissionOutput Mission::update(TimeNs t, const Transform& T_WB_est) {
   MissionOutput out;
   if (phase_ == MissionPhase::kIdle || phase_ == MissionPhase::kDone) {

@@ -64,6 +64,8 @@ class MultirotorController {
   /// Control ticks since the last reset that flew a fallback command instead of the
   /// controller's own (the NMPC's solver failed); 0 for a controller without one.
   virtual std::uint64_t fallbacks() const { return 0; }
+  /// Fallback ticks in a row up to the last one (0 after a tick of the controller's own).
+  virtual int consecutiveFallbacks() const { return 0; }
 };
 
 /// The controllers voxplore ships: "geometric" (GeometricController, rotor speeds) and "nmpc"

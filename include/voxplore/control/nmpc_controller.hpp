@@ -45,6 +45,7 @@ class NmpcController : public MultirotorController {
   void reset() override;
   void setReferencePreview(ReferencePreview preview) override { preview_ = std::move(preview); }
   std::uint64_t fallbacks() const override { return failures_; }
+  int consecutiveFallbacks() const override { return consecutive_failures_; }
 
   /// Solver failures (each flown by the geometric fallback) since the last reset, and in a row.
   std::uint64_t failures() const { return failures_; }

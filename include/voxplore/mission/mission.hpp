@@ -119,6 +119,13 @@ class Mission {
   /// Flights stopped by stopIfUnsafe() so far.
   std::size_t safetyStops() const { return safety_stops_; }
 
+  /// A hold asked by the caller (the controller failing again and again): the committed
+  /// flight stops, the vehicle holds the reference of now and, while exploring, plans again
+  /// from there. Returns false (and changes nothing) when no flight is committed.
+  bool hold(TimeNs t);
+  /// Holds asked so far.
+  std::size_t holds() const { return holds_; }
+
   /// Ends the mission now (the caller's reasons: time budget, collision, a failsafe).
   void abort(const std::string& reason);
 
@@ -153,6 +160,7 @@ class Mission {
   Vec3 start_W_ = Vec3::Zero();
   double start_yaw_rad_ = 0.0;
   TimeNs final_hover_end_ = 0;
+  std::size_t holds_ = 0;
   int failures_ = 0;
   std::size_t iterations_ = 0;
   std::vector<Vec3> flown_W_;  ///< track since the last planning request
