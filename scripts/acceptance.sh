@@ -4,7 +4,11 @@
 # table: coverage of the observable volume, collisions, why and when the run ended, frontiers
 # still reachable, and the planner's iteration time (median and p99 from iterations.csv).
 #
-#   scripts/acceptance.sh [--seed N] [--out DIR] [scene ...]
+#   scripts/acceptance.sh [--seed N] [--out DIR] [--config RUN.yaml] [scene ...]
+#
+# --config passes a run config to every run: `controller: nmpc` flies the NMPC through the
+# simulated attitude loop (the NMPC issue's closed-loop MAZE run: printf 'controller: nmpc\n' >
+# nmpc.yaml; scripts/acceptance.sh --config nmpc.yaml --out out/acceptance-nmpc maze).
 #
 # Runs one scene at a time (two cores: rendering uses both). Expect 2–4 hours for all eleven.
 # The figures go into docs/BENCHMARKS.md with the machine's CPU model.
@@ -12,12 +16,14 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seed=1
 out=out/acceptance
+config=()
 scenes=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --seed) seed="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
-    -h|--help) sed -n 2,10p "$0"; exit 0 ;;
+    --config) config=(--config "$2"); shift 2 ;;
+    -h|--help) sed -n 2,14p "$0"; exit 0 ;;
     *) scenes+=("$1"); shift ;;
   esac
 done
@@ -30,7 +36,7 @@ for s in "${scenes[@]}"; do
   dir="$out/$s-s$seed"
   if [ -f "$dir/summary.json" ]; then echo "$s: already flown ($dir)"; continue; fi
   echo "== $s (seed $seed)"
-  build/apps/sim/voxplore-sim --scene "$s" --seed "$seed" --no-reconstruction --no-plot --quiet --out "$dir"
+  build/apps/sim/voxplore-sim --scene "$s" --seed "$seed" "${config[@]}" --no-reconstruction --no-plot --quiet --out "$dir"
 done
 python3 - "$out" "$seed" "${scenes[@]}" <<'EOF'
 import csv, json, sys, os, statistics
