@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <random>
 #include <string>
 
@@ -67,7 +68,8 @@ TEST(AttitudeSysid, RecoversTimeConstantsAndGainsFromANoisyLog) {
 
 TEST(AttitudeSysid, TheLogRoundTripsAndBadLogsAreRefusedWithTheReason) {
   const AttitudeLog log = firstOrderLog(0.15, 1.0, 0.15, 1.0, 6.0, 100.0, 0.0, 1);
-  const std::string path = testing::TempDir() + "voxplore_sysid_log.csv";
+  const std::string path = testing::TempDir() + "voxplore_sysid_new_folder/log.csv";  // the folder is made
+  std::filesystem::remove_all(testing::TempDir() + "voxplore_sysid_new_folder");
   writeAttitudeLog(log, path);
   const AttitudeLog back = loadAttitudeLog(path);
   ASSERT_EQ(back.samples.size(), log.samples.size());

@@ -185,6 +185,12 @@ AttitudeLog loadAttitudeLog(const std::string& path) {
 
 void writeAttitudeLog(const AttitudeLog& log, const std::string& path) {
   const std::string tmp = path + ".tmp";
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(parent, ec);
+    if (ec) throw Error("cannot create the folder " + parent.string() + " for the log (" + ec.message() + ")");
+  }
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     if (!f) throw Error("cannot write " + tmp);
