@@ -5,14 +5,15 @@
 add_library(voxplore_fuzz_harnesses STATIC harnesses.cpp)
 target_include_directories(voxplore_fuzz_harnesses PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(voxplore_fuzz_harnesses PUBLIC voxplore::sim_world voxplore::sim_eval voxplore::sim_sitl
-                      voxplore::core)
+                      voxplore::sysid voxplore::core)
 voxplore_set_warnings(voxplore_fuzz_harnesses)
 
 if(VOXPLORE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "VOXPLORE_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  foreach(pair obj:fuzzObj scene:fuzzScene run_config:fuzzRunConfig map:fuzzMap caches:fuzzCaches)
+  foreach(pair obj:fuzzObj scene:fuzzScene run_config:fuzzRunConfig map:fuzzMap caches:fuzzCaches
+               attitude_log:fuzzAttitudeLog)
     string(REPLACE ":" ";" parts ${pair})
     list(GET parts 0 name)
     list(GET parts 1 fn)

@@ -1,5 +1,6 @@
 #include "fuzz/harnesses.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -9,6 +10,7 @@
 #include "sim/eval/ground_truth.hpp"
 #include "sim/eval/observable_volume.hpp"
 #include "sim/sitl/run_config.hpp"
+#include "voxplore/sysid/attitude_sysid.hpp"
 #include "sim/world/cache_file.hpp"
 #include "sim/world/obj_loader.hpp"
 #include "sim/world/scene.hpp"
@@ -74,6 +76,23 @@ int fuzzRunConfig(const std::uint8_t* data, std::size_t size) {
   return 0;
 }
 
+int fuzzAttitudeLog(const std::uint8_t* data, std::size_t size) {
+  expectOnlyVoxploreErrors("attitude_log", [&] {
+    const AttitudeLog log = parseAttitudeLog(text(data, size), "fuzz.csv");
+    // Documented: an accepted log is finite, increasing in time and at least 5 s long.
+    if (log.samples.size() < 2 || log.samples.back().t_s - log.samples.front().t_s < kMinLogSeconds)
+      finding("attitude_log", "an accepted log shorter than the minimum");
+    for (std::size_t i = 0; i < log.samples.size(); ++i) {
+      const AttitudeLogSample& s = log.samples[i];
+      if (!std::isfinite(s.t_s) || !std::isfinite(s.roll_cmd_rad) || !std::isfinite(s.pitch_cmd_rad) ||
+          !std::isfinite(s.thrust_cmd_mps2) || !std::isfinite(s.roll_rad) || !std::isfinite(s.pitch_rad) ||
+          (i > 0 && !(s.t_s > log.samples[i - 1].t_s)))
+        finding("attitude_log", "an accepted log with a non-finite value or time not increasing");
+    }
+  });
+  return 0;
+}
+
 int fuzzMap(const std::uint8_t* data, std::size_t size) {
   expectOnlyVoxploreErrors("map", [&] {
     std::istringstream in(text(data, size));
@@ -123,7 +142,8 @@ int fuzzCaches(const std::uint8_t* data, std::size_t size) {
 
 const std::vector<HarnessInfo>& harnesses() {
   static const std::vector<HarnessInfo> all = {
-      {"obj", fuzzObj}, {"scene", fuzzScene}, {"run_config", fuzzRunConfig}, {"map", fuzzMap}, {"caches", fuzzCaches}};
+      {"obj", fuzzObj},   {"scene", fuzzScene},   {"run_config", fuzzRunConfig},
+      {"map", fuzzMap},   {"caches", fuzzCaches}, {"attitude_log", fuzzAttitudeLog}};
   return all;
 }
 

@@ -26,6 +26,7 @@ int fuzzScene(const std::uint8_t* data, std::size_t size);      ///< sim/world/s
 int fuzzRunConfig(const std::uint8_t* data, std::size_t size);  ///< sim/sitl/run_config parseRunConfigText
 int fuzzMap(const std::uint8_t* data, std::size_t size);        ///< core/map_io loadMap
 int fuzzCaches(const std::uint8_t* data, std::size_t size);     ///< cache envelope and both payload parsers
+int fuzzAttitudeLog(const std::uint8_t* data, std::size_t size);  ///< sysid/attitude_sysid parseAttitudeLog
 
 /// Every harness, in the order above.
 const std::vector<HarnessInfo>& harnesses();
