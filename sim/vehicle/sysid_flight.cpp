@@ -5,6 +5,7 @@
 #include <random>
 
 #include "sim/vehicle/quadrotor.hpp"
+#include "voxplore/control/nmpc_controller.hpp"
 #include "voxplore/core/validation.hpp"
 
 namespace voxplore::sim {
@@ -46,9 +47,8 @@ AttitudeLog flySysidPattern(const SysidFlightConfig& cfg, const QuadrotorParams&
       next_pitch = t + hold(rng);
     }
     const QuadrotorState s = quad.state();
-    const Mat3& R = s.R_WB;
-    const double roll = std::atan2(R(2, 1), R(2, 2)), pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0)),
-                 yaw = std::atan2(R(1, 0), R(0, 0));
+    const NmpcState euler = NmpcController::modelState(s.multirotor());  // ZYX angles, as the log holds
+    const double roll = euler[6], pitch = euler[7], yaw = euler[8];
     // Height held by the thrust (a PD on z over the tilt), the rest left to the steps.
     const double a_z = g + 2.0 * (s0.p_W.z() - s.p_W.z()) - 2.5 * s.v_W.z();
     const double thrust_mps2 = a_z / std::max(std::cos(roll) * std::cos(pitch), 0.5);

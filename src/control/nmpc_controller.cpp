@@ -38,16 +38,7 @@ NmpcControllerConfig NmpcControllerConfig::fromParams(const QuadrotorParams& par
                                                       const std::map<std::string, std::string>& settings) {
   NmpcControllerConfig c = forVehicle(params);
   auto number = [](const std::string& key, const std::string& text) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(text, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != text.size() || !std::isfinite(v))
-      throw InvalidArgument("nmpc controller: " + key + " = '" + text + "' is not a number");
-    return v;
+    return parseSettingNumber("nmpc controller", key, text);
   };
   auto count = [&](const std::string& key, const std::string& text) {
     const double v = number(key, text);

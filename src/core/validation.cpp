@@ -1,6 +1,7 @@
 #include "voxplore/core/validation.hpp"
 
 #include <cmath>
+#include <exception>
 #include <sstream>
 
 #include "voxplore/core/error.hpp"
@@ -58,6 +59,19 @@ void requireInInterval(const std::string& context, const std::string& field, dou
   std::ostringstream os;
   os << context << '.' << field << " = " << value << " is out of range; allowed: " << intervalText(lo, hi, ends, unit);
   throw InvalidArgument(os.str());
+}
+
+double parseSettingNumber(const std::string& context, const std::string& key, const std::string& text) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v))
+    throw InvalidArgument(context + ": " + key + " = '" + text + "' is not a number");
+  return v;
 }
 
 }  // namespace voxplore

@@ -107,9 +107,9 @@ void Mission::fail(const std::string& why) {
 
 void Mission::abort(const std::string& reason) { fail(reason); }
 
-FlatReference Mission::reference(TimeNs t) const {
-  if (!trajectory_) return hold_;
-  const TrajectoryPoint s = trajectory_->sample(secondsBetween(trajectory_t0_, t));
+namespace {
+
+FlatReference flatOf(const TrajectoryPoint& s) {
   FlatReference r;
   r.p_W = s.p;
   r.v_W = s.v;
@@ -120,25 +120,22 @@ FlatReference Mission::reference(TimeNs t) const {
   return r;
 }
 
+}  // namespace
+
+FlatReference Mission::reference(TimeNs t) const {
+  if (!trajectory_) return hold_;
+  return flatOf(trajectory_->sample(secondsBetween(trajectory_t0_, t)));
+}
+
 FlatReference Mission::previewAt(TimeNs t) const {
   if (!trajectory_) return hold_;
-  auto flat = [](const TrajectoryPoint& s) {
-    FlatReference r;
-    r.p_W = s.p;
-    r.v_W = s.v;
-    r.a_W = s.a;
-    r.j_W = s.jerk;
-    r.yaw_rad = s.yaw;
-    r.yaw_rate_radps = s.yaw_rate;
-    return r;
-  };
   double tau = std::max(secondsBetween(trajectory_t0_, t), 0.0);
-  if (tau < trajectory_->duration()) return flat(trajectory_->sample(tau));
+  if (tau < trajectory_->duration()) return flatOf(trajectory_->sample(tau));
   tau -= trajectory_->duration();
   const MinSnapTrajectory* last = &*trajectory_;
   for (const MinSnapTrajectory& q : queued_) {
     last = &q;
-    if (tau < q.duration()) return flat(q.sample(tau));
+    if (tau < q.duration()) return flatOf(q.sample(tau));
     tau -= q.duration();
   }
   const TrajectoryPoint end = last->sample(last->duration());

@@ -25,6 +25,10 @@ std::string intervalText(double lo, double hi, IntervalEnds ends, const std::str
 void requireInInterval(const std::string& context, const std::string& field, double value, double lo, double hi,
                        IntervalEnds ends, const std::string& unit = "");
 
+/// A setting given as text (planner_params, controller_params): the whole text must be one
+/// finite number. Throws InvalidArgument "<context>: <key> = '<text>' is not a number".
+double parseSettingNumber(const std::string& context, const std::string& key, const std::string& text);
+
 /// value ∈ [lo, hi].
 inline void requireInRange(const std::string& context, const std::string& field, double value, double lo, double hi,
                            const std::string& unit = "") {

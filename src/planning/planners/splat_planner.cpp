@@ -17,18 +17,7 @@
 
 namespace voxplore {
 namespace {
-double parseNumber(const std::string& key, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v))
-    throw InvalidArgument("splat planner: " + key + " = '" + text + "' is not a number");
-  return v;
-}
+double parseNumber(const std::string& key, const std::string& text) { return parseSettingNumber("splat planner", key, text); }
 
 std::size_t parseCount(const std::string& key, const std::string& text) {
   const double v = parseNumber(key, text);
