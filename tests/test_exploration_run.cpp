@@ -256,6 +256,29 @@ TEST(ExplorationRun, TheNmpcFliesTheRoomThroughTheAttitudeLoop) {
   EXPECT_EQ(r.controller_fallbacks, 0u);
 }
 
+TEST(ExplorationRun, TheNmpcExploresTheMazeWithoutCollision) {
+  // The NMPC issue's closed loop: the whole MAZE (the thesis' first scene, 1860 s budget),
+  // the NMPC's roll, pitch, yaw rate and thrust flown through the simulated attitude loop,
+  // deterministic (modelled planning time, RRT* bounded by iterations) so the run replays.
+  TriangleMesh mesh;
+  const Scene scene = loadScene(std::string(VOXPLORE_SCENE_DIR) + "/maze.yaml", &mesh);
+  const ObservableVolume obs = computeObservableVolume(scene, mesh, scene.resolution_m);
+  ExplorationRunConfig cfg = deterministicConfig(1);
+  cfg.controller = "nmpc";
+  cfg.reconstruction = false;
+  ExplorationRun run(scene, mesh, cfg, obs, nullptr);
+  const ExplorationRunResult& r = run.run();
+  std::printf("MAZE with the NMPC: coverage %.5f in %.1f s (%s), %zu iterations, %llu fallbacks, %llu holds\n",
+              r.coverage, r.sim_duration_s, r.end_reason.c_str(), r.iterations,
+              static_cast<unsigned long long>(r.controller_fallbacks),
+              static_cast<unsigned long long>(r.controller_holds));
+  EXPECT_EQ(r.collisions, 0u) << "at " << r.collision_p_W.transpose() << ", t = " << r.collision_t_s;
+  EXPECT_EQ(r.end_reason, "exploration complete");
+  EXPECT_GE(r.coverage, 0.999);
+  EXPECT_EQ(r.reachable_frontiers_at_end, 0);
+  EXPECT_EQ(r.controller_holds, 0u);
+}
+
 TEST(ExplorationRun, CoverageCountsOnlyWhatASensorObservedNotTheBodySphere) {
   // The first seconds: take-off from the floor and the start of the turn. The body-sphere
   // step marks the voxels around the vehicle free (under it, where the camera never looks):
