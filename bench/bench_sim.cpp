@@ -108,8 +108,8 @@ class StreamReference {
     rtcAttachGeometry(scene_, g);
     rtcReleaseGeometry(g);
     rtcCommitScene(scene_);
-    for (int u = 0; u < cam.width(); ++u) xs_.push_back((u - cam.cxPx()) / cam.focalPx());
-    for (int v = 0; v < cam.height(); ++v) ys_.push_back((v - cam.cyPx()) / cam.focalPx());
+    for (int u = 0; u < cam.width(); ++u) xs_.push_back((u - cam.cx()) / cam.fx());
+    for (int v = 0; v < cam.height(); ++v) ys_.push_back((v - cam.cy()) / cam.fy());
     col_.resize(3 * xs_.size());
     row_.resize(3 * ys_.size());
     rays_.resize(static_cast<std::size_t>(kTile) * kTile);
@@ -280,7 +280,7 @@ void cameraBench(int frames, int repeats) {
   std::printf("depth_noise_threads_2_ms_per_frame_median: %.3f\n", median(tnoise2));
   std::printf("bvh_build_ms: %.2f (%zu triangles)\n", build_ms, mesh.numTriangles());
   std::printf("frames: %d, repeats: %d, image: %dx%d, d_max: %.1f m, fov: %.2f x %.2f deg\n", frames, repeats, cam.width(),
-              cam.height(), cam.dMax(), cam.config().fov_h_rad * 180.0 / kPi, cam.config().fov_v_rad * 180.0 / kPi);
+              cam.height(), cam.dMax(), cam.config().fovHorizontalRad() * 180.0 / kPi, cam.config().fovVerticalRad() * 180.0 / kPi);
   }
 
 // ---------------------------------------------------------------------------------------------

@@ -48,12 +48,7 @@ CameraConfig longRange(double d_max_m) {
 // A camera whose size is not a multiple of the 8 × 2 packet tile (partial packets on both
 // the right column of tiles and the last row of tiles).
 CameraConfig oddCamera() {
-  CameraConfig c;
-  c.width_px = 301;
-  c.fov_h_rad = 70.0 * kPi / 180.0;
-  c.fov_v_rad = 50.2 * kPi / 180.0;
-  c.d_max_m = 5.0;
-  return c;
+  return CameraConfig::fromFieldOfView(301, 70.0 * kPi / 180.0, 50.2 * kPi / 180.0, 5.0);
 }
 
 Aabb box(double x0, double y0, double z0, double x1, double y1, double z1) {
@@ -273,10 +268,7 @@ TEST(DepthCamera, ImageSizeFollowsEquation31) {
   EXPECT_EQ(flybo.width(), 600);
   EXPECT_EQ(flybo.height(), 450);  // 600 · tan(73.74°/2) / tan(90°/2)
 
-  CameraConfig c;
-  c.width_px = 320;
-  c.fov_h_rad = 60.0 * kPi / 180.0;
-  c.fov_v_rad = 45.0 * kPi / 180.0;
+  const CameraConfig c = CameraConfig::fromFieldOfView(320, 60.0 * kPi / 180.0, 45.0 * kPi / 180.0, 5.0);
   const DepthCamera camera(scene.mesh, PinholeCamera(c));
   DepthImage img(5, 5);  // wrong size: render() must resize it
   camera.render(boxScenePoses()[1], &img);

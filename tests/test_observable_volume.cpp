@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const double kFlyboFovV = CameraConfig::flybo().fov_v_rad;  // 73.74°: elevations within ±36.87°
+const double kFlyboFovV = CameraConfig::flybo().fovVerticalRad();  // 73.74°: elevations within ±36.87°
 
 struct World {
   Scene scene;
@@ -317,7 +317,7 @@ TEST(ObservableVolume, TheModelComesFromTheSceneAndIsValidated) {
   const ObservabilityModel m = ObservabilityModel::of(s, 0.7);
   EXPECT_EQ(m.vehicle_radius_m, 0.7);
   EXPECT_EQ(m.d_max_m, CameraConfig::flyboWide().d_max_m);
-  EXPECT_EQ(m.fov_v_rad, CameraConfig::flyboWide().fov_v_rad);
+  EXPECT_EQ(m.fov_v_rad, CameraConfig::flyboWide().fovVerticalRad());
   EXPECT_DOUBLE_EQ(ObservabilityModel::defaultFor(s, 0.1).vehicle_radius_m, 0.4 + 0.15 + 0.03);
   EXPECT_NO_THROW(m.validate());
 

@@ -217,7 +217,7 @@ TEST(SceneFile, ValidFileLoadsWithDefaults) {
   EXPECT_EQ(sc.start.yaw_rad, 0.5);
   EXPECT_EQ(sc.resolution_m, 0.1);
   EXPECT_EQ(sc.camera, CameraPreset::kFlybo);
-  EXPECT_EQ(sc.cameraConfig().fov_h_rad, CameraConfig::flybo().fov_h_rad);
+  EXPECT_EQ(sc.cameraConfig().fovHorizontalRad(), CameraConfig::flybo().fovHorizontalRad());
   EXPECT_EQ(sc.limits.v_max_mps, 1.5);  // DESIGN §8 defaults when `limits` is absent
   EXPECT_EQ(sc.limits.a_max_mps2, 2.5);
   EXPECT_DOUBLE_EQ(sc.limits.yaw_rate_max_radps, M_PI / 2.0);

@@ -57,9 +57,9 @@ int main(int argc, char** argv) {
     DepthIntegrator integrator(camera);
     DistanceField edf(edf_clip);
 
-    std::printf("map: %d x %d x %d voxels of %.2f m (%.1f MB), camera %dx%d, f = %.1f px, d_max %.1f m\n",
+    std::printf("map: %d x %d x %d voxels of %.2f m (%.1f MB), camera %dx%d, fx = %.1f px, d_max %.1f m\n",
                 map.dims().x(), map.dims().y(), map.dims().z(), resolution,
-                map.numVoxels() * sizeof(Voxel) / 1e6, camera.width(), camera.height(), camera.focalPx(),
+                map.numVoxels() * sizeof(Voxel) / 1e6, camera.width(), camera.height(), camera.fx(),
                 camera.dMax());
     const std::vector<Transform> tour = sim::furnishedRoomTour(n_frames);
     std::vector<double> ms_integrate, ms_edf;

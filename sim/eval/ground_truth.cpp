@@ -100,9 +100,17 @@ GroundTruth computeGroundTruth(const Scene& scene, const TriangleMesh& mesh, con
   key.value(kVersion);
   addSceneGeometry(&key, scene, mesh);
   key.value(camera_cfg.width_px);
-  key.value(camera_cfg.fov_h_rad);
-  key.value(camera_cfg.fov_v_rad);
+  key.value(camera_cfg.fovHorizontalRad());
+  key.value(camera_cfg.fovVerticalRad());
   key.value(camera_cfg.d_max_m);
+  if (!camera_cfg.isFieldOfViewPreset() || camera_cfg.d_min_m != 0.0) {
+    // A camera given by its intrinsics: all of them (a preset keeps its former key).
+    key.value(camera_cfg.height_px);
+    for (double v : {camera_cfg.fx_px, camera_cfg.fy_px, camera_cfg.cx_px, camera_cfg.cy_px, camera_cfg.d_min_m,
+                     camera_cfg.distortion.k1, camera_cfg.distortion.k2, camera_cfg.distortion.p1,
+                     camera_cfg.distortion.p2, camera_cfg.distortion.k3})
+      key.value(v);
+  }
   key.value(cfg.cell_m);
   key.value(cfg.tau_m);
   key.value(cfg.viewpoint_voxel_m);

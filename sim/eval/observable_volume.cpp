@@ -277,7 +277,7 @@ ObservabilityModel ObservabilityModel::of(const Scene& scene, double vehicle_rad
   ObservabilityModel m;
   m.vehicle_radius_m = vehicle_radius_m;
   m.d_max_m = cam.d_max_m;
-  m.fov_v_rad = cam.fov_v_rad;
+  m.fov_v_rad = cam.fovVerticalRad();
   return m;
 }
 

@@ -64,15 +64,22 @@ class FlushDenormalsScope {
   FlushDenormalsScope& operator=(const FlushDenormalsScope&) = delete;
 };
 
+// A hit closer than the camera's minimum range: no reading (real sensors write 0 there; in
+// the simulator 0 means "nothing within range", so the pixel is NaN, invalid).
+constexpr float kInvalidDepth = std::numeric_limits<float>::quiet_NaN();
+
 // Per-frame ray directions shared by the render threads, in the float precision Embree uses.
 // The world direction of pixel (u, v) is R_WC (x_u, y_v, 1) = col[u] + row[v] with
 // col[u] = x_u X_C + Z_C and row[v] = y_v Y_C (X_C, Y_C, Z_C: camera axes in W), so a ray
-// costs three additions and the packet fill vectorises.
+// costs three additions and the packet fill vectorises. A distorted camera's rays are not
+// separable: they come per pixel (pix_*, raster order) from its undistortion table.
 struct Frame {
   float org[3];
   std::vector<float> col_x, col_y, col_z;  // per image column u
   std::vector<float> row_x, row_y, row_z;  // per image row v
+  std::vector<float> pix_x, pix_y, pix_z;  // distorted camera: per pixel
   float d_max;
+  float d_min;  // hits closer than this are invalid (NaN): the sensor's minimum range
 };
 
 }  // namespace
@@ -83,7 +90,7 @@ struct DepthCamera::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   // Thesis eq. 3.2 at unit depth: the camera-frame ray of pixel (u, v) is
-  // ((u - p_h) / f, (v - p_v) / f, 1), so the ray parameter t of a hit is its z-depth.
+  // ((u - c_x) / f_x, (v - c_y) / f_y, 1), so the ray parameter t of a hit is its z-depth.
   std::vector<double> x_of_u;
   std::vector<double> y_of_v;
 
@@ -207,7 +214,19 @@ void DepthCamera::Impl::renderTileRows(const Frame& frame, std::atomic<int>* nex
     const int v0 = tile_row * kTileH;
     const bool full_rows = v0 + kTileH <= H;
     for (int u0 = 0; u0 < W; u0 += kTileW) {
-      if (full_rows && u0 + kTileW <= W) {
+      if (!frame.pix_x.empty()) {
+        // Distorted camera: each lane's ray from the per-pixel table.
+        for (int k = 0; k < 16; ++k) {
+          const int u = u0 + k % kTileW, v = v0 + k / kTileW;
+          valid[k] = (u < W && v < H) ? -1 : 0;
+          const std::size_t i = static_cast<std::size_t>(std::min(v, H - 1)) * W + std::min(u, W - 1);
+          packet.ray.dir_x[k] = frame.pix_x[i];
+          packet.ray.dir_y[k] = frame.pix_y[i];
+          packet.ray.dir_z[k] = frame.pix_z[i];
+          packet.ray.tfar[k] = frame.d_max;
+          packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        }
+      } else if (full_rows && u0 + kTileW <= W) {
         // Interior tile: straight-line loops over constant bounds, which the compiler vectorises.
         for (int r = 0; r < kTileH; ++r) {
           const float rx = frame.row_x[v0 + r], ry = frame.row_y[v0 + r], rz = frame.row_z[v0 + r];
@@ -242,7 +261,7 @@ void DepthCamera::Impl::renderTileRows(const Frame& frame, std::atomic<int>* nex
           const int k = r * kTileW + c;
           // Embree accepts hits at t == tfar; a z-depth of d_max or more is no return.
           const bool hit = packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID && packet.ray.tfar[k] < frame.d_max;
-          out[c] = hit ? packet.ray.tfar[k] : 0.0f;
+          out[c] = hit ? (packet.ray.tfar[k] >= frame.d_min ? packet.ray.tfar[k] : kInvalidDepth) : 0.0f;
         }
       }
     }
@@ -261,8 +280,8 @@ DepthCamera::DepthCamera(const TriangleMesh& mesh, const PinholeCamera& camera, 
   const int W = camera.width(), H = camera.height();
   impl_->x_of_u.resize(static_cast<std::size_t>(W));
   impl_->y_of_v.resize(static_cast<std::size_t>(H));
-  for (int u = 0; u < W; ++u) impl_->x_of_u[u] = (u - camera.cxPx()) / camera.focalPx();
-  for (int v = 0; v < H; ++v) impl_->y_of_v[v] = (v - camera.cyPx()) / camera.focalPx();
+  for (int u = 0; u < W; ++u) impl_->x_of_u[u] = (u - camera.cx()) / camera.fx();
+  for (int v = 0; v < H; ++v) impl_->y_of_v[v] = (v - camera.cy()) / camera.fy();
 
   impl_->build(mesh);
 }
@@ -309,6 +328,20 @@ void DepthCamera::render(const Transform& T_WC, DepthImage* image) const {
     frame.row_z[v] = static_cast<float>(r.z());
   }
   frame.d_max = static_cast<float>(cam.dMax());
+  frame.d_min = static_cast<float>(cam.dMin());
+  if (cam.distorted()) {
+    const std::size_t n = static_cast<std::size_t>(W) * H;
+    frame.pix_x.resize(n);
+    frame.pix_y.resize(n);
+    frame.pix_z.resize(n);
+    const double* table = cam.rayTable().data();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 d = R_WC.col(0) * table[2 * i] + R_WC.col(1) * table[2 * i + 1] + R_WC.col(2);
+      frame.pix_x[i] = static_cast<float>(d.x());
+      frame.pix_y[i] = static_cast<float>(d.y());
+      frame.pix_z[i] = static_cast<float>(d.z());
+    }
+  }
 
   // Threads claim whole tile rows, so every packet holds the same rays whatever the thread
   // count and the image is bit-identical for 1 or N threads. Claiming rows one at a time

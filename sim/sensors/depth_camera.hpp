@@ -37,8 +37,9 @@ class DepthCamera {
 
   /// z-depth image (metres) seen by a camera at T_WC, which maps optical-frame points
   /// (z forward, x right, y down) to world. Pixel (u, v) is the ray through image coordinate
-  /// (u, v) (eq. 3.2, no half-pixel offset). 0 = no return: nothing hit, or a hit at z-depth
-  /// ≥ d_max. The result does not depend on the thread count, bit for bit.
+  /// (u, v) (eq. 3.2, no half-pixel offset; through the lens model of a distorted camera).
+  /// 0 = no return: nothing hit, or a hit at z-depth ≥ d_max; NaN = a hit closer than d_min
+  /// (no reading). The result does not depend on the thread count, bit for bit.
   /// Throws InvalidArgument if T_WC is not a finite rigid transform.
   DepthImage render(const Transform& T_WC) const;
 

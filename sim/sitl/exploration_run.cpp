@@ -43,7 +43,7 @@ struct ExplorationRun::Impl {
   ReconstructionTsdf recon;
   double observable_m3 = 0.0;
   PinholeCamera camera;
-  Transform T_BC = Transform::Identity();
+  Transform T_BC;  ///< the camera's mount (CameraConfig::T_BC)
   Mapper mapper;
   DepthCamera depth_camera;
   DepthNoise depth_noise;
@@ -84,7 +84,7 @@ struct ExplorationRun::Impl {
         quad(params, quadConfig(c)),
         controller(createController(c.controller, params, c.controller_params)),
         mission(missionConfigOf(s, c)) {
-    T_BC.linear() = R_BC_optical();
+    T_BC = camera.T_BC();
     quad.setScene(mesh);
     // A controller that commands an attitude and a thrust flies through the simulated flight
     // controller's attitude loop, as it would on a PX4 or ArduPilot vehicle.

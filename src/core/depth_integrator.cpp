@@ -105,20 +105,21 @@ struct RowCounts {
   float max_depth = 0.0f;
 };
 
-// Classifies a row of depth readings: 0 < d < d_max is valid (copied to dv, others -1); 0 and
-// finite readings at or beyond d_max are "no return"; NaN, ±inf and negative readings are
-// faults (counted by elimination).
-VOXPLORE_ROW_LOOP RowCounts classifyRow(const float* row, int W, float d_max, float* dv) {
+// Classifies a row of depth readings: 0 < d < d_max with d ≥ d_min is valid (copied to dv,
+// others -1); 0 and finite readings at or beyond d_max are "no return"; NaN, ±inf, negative
+// readings and readings below d_min are faults (counted by elimination).
+VOXPLORE_ROW_LOOP RowCounts classifyRow(const float* row, int W, float d_min, float d_max, float* dv) {
   // Simple single-purpose loops over a row held in L1, so that each one vectorises. The
   // counts work on the IEEE-754 bit patterns: for non-negative floats they order like the
   // values, negative ones have the sign bit set, 0x7f800000 is +inf, above it NaN.
-  std::uint32_t dmax_bits;
+  std::uint32_t dmax_bits, dmin_bits;
   std::memcpy(&dmax_bits, &d_max, sizeof dmax_bits);
-  for (int u = 0; u < W; ++u) dv[u] = (row[u] > 0.0f && row[u] < d_max) ? row[u] : -1.0f;
+  std::memcpy(&dmin_bits, &d_min, sizeof dmin_bits);
+  for (int u = 0; u < W; ++u) dv[u] = (row[u] > 0.0f && row[u] >= d_min && row[u] < d_max) ? row[u] : -1.0f;
   std::uint32_t valid_n = 0, no_return_n = 0, max_bits = 0;
   for (int u = 0; u < W; ++u) {
     const std::uint32_t b = __builtin_bit_cast(std::uint32_t, row[u]);
-    const std::uint32_t valid = (b - 1u) < (dmax_bits - 1u) ? 1u : 0u;  // 0 < d < d_max
+    const std::uint32_t valid = ((b - 1u) < (dmax_bits - 1u)) & (b >= dmin_bits) ? 1u : 0u;  // d_min ≤ d < d_max, d > 0
     const std::uint32_t zero = (b & 0x7fffffffu) == 0u ? 1u : 0u;
     const std::uint32_t far = (b >= dmax_bits && b < 0x7f800000u) ? 1u : 0u;  // finite, >= d_max
     valid_n += valid;
@@ -149,6 +150,22 @@ VOXPLORE_ROW_LOOP void hitVoxelRow(const float* dv, const float* fu, int W, floa
   }
 }
 
+// The same for a distorted camera: the ray of pixel u is (rx[u], ry[u], rz[u]) in world axes
+// and voxel units (its undistorted direction scaled to unit z-depth).
+VOXPLORE_ROW_LOOP void hitVoxelRowRays(const float* dv, const float* rx, const float* ry, const float* rz, int W,
+                                       float ox, float oy, float oz, std::uint32_t nx, std::uint32_t ny,
+                                       std::uint32_t nz, std::uint32_t* L) {
+  for (int u = 0; u < W; ++u) {
+    const float d = std::max(dv[u], 0.0f);
+    const std::uint32_t i = static_cast<std::uint32_t>(floorToInt(ox + d * rx[u]));
+    const std::uint32_t j = static_cast<std::uint32_t>(floorToInt(oy + d * ry[u]));
+    const std::uint32_t k = static_cast<std::uint32_t>(floorToInt(oz + d * rz[u]));
+    const bool inside = (i < nx) & (j < ny) & (k < nz);
+    const std::uint32_t idx = inside ? (k * ny + j) * nx + i : kOutside;
+    L[u] = dv[u] < 0.0f ? kNone : idx;
+  }
+}
+
 // Marks the pixels that may be the first (raster order) to hit their voxel: a pixel whose
 // voxel is that of its left, upper, upper-left or upper-right neighbour cannot be (voxel
 // footprints drift sideways from row to row). Hits off the grid are always marked.
@@ -170,17 +187,45 @@ VOXPLORE_ROW_LOOP void markFirstHits(const std::uint32_t* L, const std::uint32_t
 // (inverse of eq. 3.2), or -1 outside the image or the depth range (kMinZ, far]. The centre
 // of voxel i0 + m has camera coordinates a + (i0 + m)·s.
 VOXPLORE_ROW_LOOP void projectRow(int i0, int n, float ax, float ay, float az, float sx, float sy, float sz,
-                                  float min_z, float far_m, float f, float cx, float cy, int W, int H,
+                                  float min_z, float far_m, float fx, float fy, float cx, float cy, int W, int H,
                                   std::int32_t* pix) {
   for (int m = 0; m < n; ++m) {
     const float fi = static_cast<float>(i0 + m);
     const float z = az + fi * sz;
     const float x = ax + fi * sx, y = ay + fi * sy;
     const float inv_z = 1.0f / std::max(z, min_z);
-    const int u = floorToInt(f * x * inv_z + cx + 0.5f);
-    const int v = floorToInt(f * y * inv_z + cy + 0.5f);
+    const int u = floorToInt(fx * x * inv_z + cx + 0.5f);
+    const int v = floorToInt(fy * y * inv_z + cy + 0.5f);
     // All tests as integer masks so that the loop has no control flow.
     const int ok = static_cast<int>(z > min_z) & static_cast<int>(z <= far_m) &
+                   static_cast<int>(static_cast<unsigned>(u) < static_cast<unsigned>(W)) &
+                   static_cast<int>(static_cast<unsigned>(v) < static_cast<unsigned>(H));
+    pix[m] = ((v * W + u) & -ok) | (ok - 1);
+  }
+}
+
+// The same through the Brown–Conrady model of a distorted camera (camera.hpp).
+VOXPLORE_ROW_LOOP void projectRowDistorted(int i0, int n, float ax, float ay, float az, float sx, float sy, float sz,
+                                           float min_z, float far_m, float fx, float fy, float cx, float cy,
+                                           const float* k, const float* ray_box, int W, int H,
+                                           std::int32_t* pix) {
+  const float k1 = k[0], k2 = k[1], p1 = k[2], p2 = k[3], k3 = k[4];
+  for (int m = 0; m < n; ++m) {
+    const float fi = static_cast<float>(i0 + m);
+    const float z = az + fi * sz;
+    const float inv_z = 1.0f / std::max(z, min_z);
+    const float x = (ax + fi * sx) * inv_z, y = (ay + fi * sy) * inv_z;
+    const float r2 = x * x + y * y;
+    const float radial = 1.0f + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const float xd = x * radial + 2.0f * p1 * x * y + p2 * (r2 + 2.0f * x * x);
+    const float yd = y * radial + p1 * (r2 + 2.0f * y * y) + 2.0f * p2 * x * y;
+    // Far off the axis the polynomial can turn back into the image: a point outside the box
+    // that bounds the image's rays (x min, x max, y min, y max) is outside it and dropped.
+    const int inside_rays = static_cast<int>(x >= ray_box[0]) & static_cast<int>(x <= ray_box[1]) &
+                            static_cast<int>(y >= ray_box[2]) & static_cast<int>(y <= ray_box[3]);
+    const int u = floorToInt(std::min(std::max(fx * xd + cx + 0.5f, -1.0f), static_cast<float>(W) + 1.0f));
+    const int v = floorToInt(std::min(std::max(fy * yd + cy + 0.5f, -1.0f), static_cast<float>(H) + 1.0f));
+    const int ok = static_cast<int>(z > min_z) & static_cast<int>(z <= far_m) & inside_rays &
                    static_cast<int>(static_cast<unsigned>(u) < static_cast<unsigned>(W)) &
                    static_cast<int>(static_cast<unsigned>(v) < static_cast<unsigned>(H));
     pix[m] = ((v * W + u) & -ok) | (ok - 1);
@@ -190,8 +235,17 @@ VOXPLORE_ROW_LOOP void projectRow(int i0, int n, float ax, float ay, float az, f
 }  // namespace
 
 struct DepthIntegrator::Impl {
-  explicit Impl(const PinholeCamera& cam) : camera(cam) {}
+  explicit Impl(const PinholeCamera& cam) : camera(cam) {
+    if (!camera.distorted()) return;
+    const BrownConrady& b = camera.config().distortion;
+    for (double c : {b.k1, b.k2, b.p1, b.p2, b.k3}) lens.push_back(static_cast<float>(c));
+    for (double c : {camera.rayXMin(), camera.rayXMax(), camera.rayYMin(), camera.rayYMax()})
+      lens_ray_box.push_back(static_cast<float>(c));
+  }
   PinholeCamera camera;
+  std::vector<float> lens;  // distorted camera: k1, k2, p1, p2, k3
+  std::vector<float> lens_ray_box;  // distorted camera: bounds of the image's rays (x0, x1, y0, y1)
+  std::vector<float> ray_x, ray_y, ray_z;  // distorted camera: this row's pixel rays (world, voxel units)
   // One measured point per hit voxel (in-grid voxels first flagged kScratchFlag2).
   std::vector<HitPoint> hit_points;
   std::vector<std::uint32_t> hit_voxels;
@@ -275,11 +329,13 @@ void DepthIntegrator::Impl::pixelPass(const DepthImage& depth, const Mat3& R_WC,
                                       OccupancyMap& map, IntegrationStats& st, float& max_valid_depth,
                                       bool& any_no_return) {
   const int W = camera.width(), H = camera.height();
-  const float d_max = static_cast<float>(camera.dMax());
-  const double f = camera.focalPx(), cx = camera.cxPx(), cy = camera.cyPx();
+  const float d_max = static_cast<float>(camera.dMax()), d_min = static_cast<float>(camera.dMin());
+  const double fx = camera.fx(), fy = camera.fy(), cx = camera.cx(), cy = camera.cy();
+  const bool distorted = camera.distorted();
   // Ray of pixel (u, v) scaled to unit z-depth, in world axes and voxel units (eq. 3.2):
-  // dir(u, v) = R_WC · ((u - cx)/f, (v - cy)/f, 1) / r = row_base(v) + u · du.
-  const Vec3 du = R_WC.col(0) * (inv_r / f);
+  // dir(u, v) = R_WC · ((u - cx)/fx, (v - cy)/fy, 1) / r = row_base(v) + u · du. A distorted
+  // camera takes each pixel's undistorted ray from its table instead.
+  const Vec3 du = R_WC.col(0) * (inv_r / fx);
   const float ox = static_cast<float>(o_v.x()), oy = static_cast<float>(o_v.y()), oz = static_cast<float>(o_v.z());
   const float dx = static_cast<float>(du.x()), dy = static_cast<float>(du.y()), dz = static_cast<float>(du.z());
   if (static_cast<int>(pixel_u.size()) != W) {
@@ -289,13 +345,18 @@ void DepthIntegrator::Impl::pixelPass(const DepthImage& depth, const Mat3& R_WC,
     row_cand.resize(W);
     row_keep.assign((W + 7) / 8 * 8, 0);
   }
+  if (distorted && static_cast<int>(ray_x.size()) != W) {
+    ray_x.resize(W);
+    ray_y.resize(W);
+    ray_z.resize(W);
+  }
   row_index_b.assign(W, kNone);
   row_index_c.assign(W, kNone);
   const std::uint32_t nx = map.dims().x(), ny = map.dims().y(), nz = map.dims().z();
   std::size_t n_valid = 0, n_no_return = 0;
   float max_d = 0.0f;
   for (int v = 0; v < H; ++v) {
-    const Vec3 base = (R_WC.col(0) * (-cx / f) + R_WC.col(1) * ((v - cy) / f) + R_WC.col(2)) * inv_r;
+    const Vec3 base = (R_WC.col(0) * (-cx / fx) + R_WC.col(1) * ((v - cy) / fy) + R_WC.col(2)) * inv_r;
     const float bx = static_cast<float>(base.x()), by = static_cast<float>(base.y()), bz = static_cast<float>(base.z());
     const float* row = depth.row(v);
     float* dv = row_depth.data();
@@ -307,9 +368,25 @@ void DepthIntegrator::Impl::pixelPass(const DepthImage& depth, const Mat3& R_WC,
     // linear index of every pixel's hit voxel (kOutside when the hit is off the grid). 0 and
     // finite readings at or beyond d_max are "no return"; NaN, ±inf and negative readings
     // are faults (counted by elimination).
-    RowCounts rc = classifyRow(row, W, d_max, dv);
+    RowCounts rc = classifyRow(row, W, d_min, d_max, dv);
     max_d = std::max(max_d, rc.max_depth);
-    hitVoxelRow(dv, fu, W, ox, oy, oz, bx, by, bz, dx, dy, dz, nx, ny, nz, L);
+    if (!distorted) {
+      hitVoxelRow(dv, fu, W, ox, oy, oz, bx, by, bz, dx, dy, dz, nx, ny, nz, L);
+    } else {
+      const double* table = camera.rayTable().data() + 2 * static_cast<std::size_t>(v) * W;
+      for (int u = 0; u < W; ++u) {
+        const Vec3 ray = (R_WC.col(0) * table[2 * u] + R_WC.col(1) * table[2 * u + 1] + R_WC.col(2)) * inv_r;
+        ray_x[u] = static_cast<float>(ray.x());
+        ray_y[u] = static_cast<float>(ray.y());
+        ray_z[u] = static_cast<float>(ray.z());
+      }
+      hitVoxelRowRays(dv, ray_x.data(), ray_y.data(), ray_z.data(), W, ox, oy, oz, nx, ny, nz, L);
+    }
+    // Measured point of pixel u at depth d, in voxel units.
+    const auto hitOf = [&](int u, float d) {
+      if (!distorted) return HitPoint{ox + d * (bx + fu[u] * dx), oy + d * (by + fu[u] * dy), oz + d * (bz + fu[u] * dz)};
+      return HitPoint{ox + d * ray_x[u], oy + d * ray_y[u], oz + d * ray_z[u]};
+    };
     const std::uint32_t row_valid = rc.valid, row_no_return = rc.no_return;
     n_valid += row_valid;
     n_no_return += row_no_return;
@@ -339,12 +416,11 @@ void DepthIntegrator::Impl::pixelPass(const DepthImage& depth, const Mat3& R_WC,
       if (idx != kOutside) {
         if (MapScratch::testAndSet(map, idx, kScratchFlag2)) continue;
         hit_voxels.push_back(idx);
-        hit_points.push_back({ox + d * (bx + fu[u] * dx), oy + d * (by + fu[u] * dy), oz + d * (bz + fu[u] * dz)});
+        hit_points.push_back(hitOf(u, d));
       } else {
         // Hits off the grid still have a band that may reach into it.
-        const float px = ox + d * (bx + fu[u] * dx), py = oy + d * (by + fu[u] * dy), pz = oz + d * (bz + fu[u] * dz);
-        if (outside_hits.insert(packKey(floorToInt(px), floorToInt(py), floorToInt(pz))))
-          hit_points.push_back({px, py, pz});
+        const HitPoint h = hitOf(u, d);
+        if (outside_hits.insert(packKey(floorToInt(h.x), floorToInt(h.y), floorToInt(h.z)))) hit_points.push_back(h);
       }
     }
   }
@@ -463,21 +539,25 @@ inline void clipLinear(double alpha, double beta, double& lo, double& hi) {
 void DepthIntegrator::Impl::projectionPass(const DepthImage& depth, const Mat3& R_WC, const Vec3& o_v, float far_m,
                                            OccupancyMap& map, IntegrationStats& st) {
   const int W = camera.width(), H = camera.height();
-  const double f = camera.focalPx(), cx = camera.cxPx(), cy = camera.cyPx();
+  const double fx = camera.fx(), fy = camera.fy(), cx = camera.cx(), cy = camera.cy();
+  const bool distorted = camera.distorted();
   const double r = map.resolution();
   const Index3& dims = map.dims();
   const float trunc_m = static_cast<float>(map.config().truncationM());
   const float inv_trunc = 1.0f / trunc_m;
   const bool no_return_is_far = map.config().no_return_is_far;
-  const float d_max = static_cast<float>(camera.dMax());
+  const float d_max = static_cast<float>(camera.dMax()), d_min = static_cast<float>(camera.dMin());
   constexpr double kMinZ = 1e-3;
 
   // Frustum bounding box (voxel units) from the optical centre and the far-plane corners.
   const double u_lo = -0.5, u_hi = W - 0.5, v_lo = -0.5, v_hi = H - 0.5;
   Vec3 bmin = o_v, bmax = o_v;
-  for (double uu : {u_lo, u_hi})
-    for (double vv : {v_lo, v_hi}) {
-      const Vec3 p = o_v + R_WC * camera.backProject(uu, vv, far_m) / r;
+  for (int cu = 0; cu < 2; ++cu)
+    for (int cv = 0; cv < 2; ++cv) {
+      // A distorted camera: the corners of the box that bounds every pixel's ray.
+      const Vec3 p_C = distorted ? Vec3(cu ? camera.rayXMax() : camera.rayXMin(), cv ? camera.rayYMax() : camera.rayYMin(), 1.0) * far_m
+                                 : camera.backProject(cu ? u_hi : u_lo, cv ? v_hi : v_lo, far_m);
+      const Vec3 p = o_v + R_WC * p_C / r;
       bmin = bmin.cwiseMin(p);
       bmax = bmax.cwiseMax(p);
     }
@@ -491,10 +571,12 @@ void DepthIntegrator::Impl::projectionPass(const DepthImage& depth, const Mat3& 
   // Camera-frame coordinates (metres) of voxel centres are affine in the voxel index.
   const Mat3 R_CW = R_WC.transpose();
   const Vec3 step_x = R_CW.col(0) * r;
-  // Pixel bounds as slopes: u in [u_lo, u_hi) <=> x - su_lo·z >= 0 and su_hi·z - x > 0.
-  const double su_lo = (u_lo - cx) / f, su_hi = (u_hi - cx) / f;
-  const double sv_lo = (v_lo - cy) / f, sv_hi = (v_hi - cy) / f;
-  const float ff = static_cast<float>(f), fcx = static_cast<float>(cx), fcy = static_cast<float>(cy);
+  // Pixel bounds as slopes: u in [u_lo, u_hi) <=> x - su_lo·z >= 0 and su_hi·z - x > 0 (for
+  // a distorted camera the bounds of its rays, a superset of the image).
+  const double su_lo = camera.rayXMin(), su_hi = camera.rayXMax();
+  const double sv_lo = camera.rayYMin(), sv_hi = camera.rayYMax();
+  const float ffx = static_cast<float>(fx), ffy = static_cast<float>(fy), fcx = static_cast<float>(cx),
+              fcy = static_cast<float>(cy);
   const float* img = depth.data();
   const std::size_t nx = dims.x(), nxy = nx * dims.y();
   std::size_t updates = 0;
@@ -526,7 +608,11 @@ void DepthIntegrator::Impl::projectionPass(const DepthImage& depth, const Mat3& 
       // inverse), -1 when it is outside the image or the depth range.
       std::int32_t* pix = row_pixel.data();
       const int n = i1 - i0 + 1;
-      projectRow(i0, n, ax, ay, az, sx, sy, sz, static_cast<float>(kMinZ), far_m, ff, fcx, fcy, W, H, pix);
+      if (!distorted)
+        projectRow(i0, n, ax, ay, az, sx, sy, sz, static_cast<float>(kMinZ), far_m, ffx, ffy, fcx, fcy, W, H, pix);
+      else
+        projectRowDistorted(i0, n, ax, ay, az, sx, sy, sz, static_cast<float>(kMinZ), far_m, ffx, ffy, fcx, fcy,
+                            lens.data(), lens_ray_box.data(), W, H, pix);
       // Phase 2: classify against the measured depth and fuse; the image reads are
       // scattered, so they are fetched ahead.
       constexpr int kAhead = 8;
@@ -539,7 +625,7 @@ void DepthIntegrator::Impl::projectionPass(const DepthImage& depth, const Mat3& 
         if (MapScratch::test(map, idx)) continue;  // already updated by the band pass (Algorithm 1, l. 9)
         const float fi = static_cast<float>(i0 + m);
         const float z = az + fi * sz;
-        if (d > 0.0f && d < d_max) {
+        if (d > 0.0f && d >= d_min && d < d_max) {
           const float sdf_z = d - z;
           if (sdf_z > trunc_m) {
             map.fuse(idx, 1.0f, 1);

@@ -52,6 +52,8 @@ void ViewGainConfig::validate() const {
   if (!(fov_h_rad > 0.0 && fov_h_rad <= 2.0 * kPi)) bad("fov_h_rad", fov_h_rad, "(0, 2 pi]");
   if (!(fov_v_rad > 0.0 && fov_v_rad < kPi)) bad("fov_v_rad", fov_v_rad, "(0, pi)");
   if (!(d_max_m > 0.0 && d_max_m <= 1000.0)) bad("d_max_m", d_max_m, "(0, 1000] m");
+  if (!(std::abs(camera_height_m) <= 10.0)) bad("camera_height_m", camera_height_m, "[-10, 10] m");
+  if (!(std::abs(camera_elevation_rad) < 0.5 * kPi)) bad("camera_elevation_rad", camera_elevation_rad, "(-pi/2, pi/2)");
 }
 
 ViewGain computeViewGain(const OccupancyMap& map, const Vec3& p_W, const ViewGainConfig& config) {
@@ -64,7 +66,7 @@ ViewGain computeViewGain(const OccupancyMap& map, const Vec3& p_W, const ViewGai
   // Thesis eq. 2.3: a ray of angular size α × β covers (4/3) tan(α/2) tan(β/2) (d_b³ − d_a³).
   const double k = (4.0 / 3.0) * std::tan(0.5 * d_az) * std::tan(0.5 * d_el);
   const double r = map.resolution();
-  const Vec3 o_v = (p_W - map.origin_W()) / r;
+  const Vec3 o_v = (p_W + Vec3(0.0, 0.0, config.camera_height_m) - map.origin_W()) / r;
   const double len_v = config.d_max_m / r;
   ViewGain out;
   out.column_m3.assign(n_az, 0.0);
@@ -72,7 +74,7 @@ ViewGain computeViewGain(const OccupancyMap& map, const Vec3& p_W, const ViewGai
     const double az = (i + 0.5) * d_az;
     double col = 0.0;
     for (int j = 0; j < n_el; ++j) {
-      const double el = -0.5 * config.fov_v_rad + (j + 0.5) * d_el;
+      const double el = config.camera_elevation_rad + (-0.5 * config.fov_v_rad + (j + 0.5) * d_el);
       // On an azimuth × elevation grid a ray at elevation el spans α·cos(el) horizontally, so
       // eq. 2.3's pyramid is scaled by cos(el): the panorama then sums to the true volume
       // (the thesis' form, without it, overcounts rays far from the horizon).

@@ -109,14 +109,14 @@ void ReconstructionTsdf::integrate(const DepthImage& depth, const PinholeCamera&
                           std::to_string(camera.width()) + "x" + std::to_string(camera.height()));
   requireRigidTransform(T_WC, "reconstruction: camera pose T_WC");
   Impl& m = *impl_;
-  const double trunc = m.cfg.truncation_m, d_max = camera.dMax();
+  const double trunc = m.cfg.truncation_m, d_max = camera.dMax(), d_min = camera.dMin();
   // 1. Blocks around the readings: points at -trunc, 0 and +trunc along each sampled ray.
   std::vector<std::uint32_t> order;
   const int stride = m.cfg.pixel_stride;
   for (int v = 0; v < depth.height(); v += stride)
     for (int u = 0; u < depth.width(); u += stride) {
       const double d = depth.at(u, v);
-      if (!(d > 0.0 && d < d_max)) continue;
+      if (!(d > 0.0 && d >= d_min && d < d_max)) continue;
       for (double z : {d - trunc, d, d + trunc}) {
         if (!(z > 0.0)) continue;
         const Vec3 p_W = T_WC * camera.backProject(u, v, z);
@@ -130,7 +130,8 @@ void ReconstructionTsdf::integrate(const DepthImage& depth, const PinholeCamera&
   const Transform T_CW = T_WC.inverse();
   const Mat3& R = T_CW.linear();
   const Vec3 step_x = R.col(0) * m.cfg.voxel_m, step_y = R.col(1) * m.cfg.voxel_m, step_z = R.col(2) * m.cfg.voxel_m;
-  const double f = camera.focalPx(), cx = camera.cxPx(), cy = camera.cyPx();
+  const double fx = camera.fx(), fy = camera.fy(), cx = camera.cx(), cy = camera.cy();
+  const bool distorted = camera.distorted();
   const int W = depth.width(), H = depth.height();
   const float trunc_f = static_cast<float>(trunc), w_max = static_cast<float>(m.cfg.max_weight);
   auto updateBlocks = [&](std::size_t begin, std::size_t end) {
@@ -142,10 +143,22 @@ void ReconstructionTsdf::integrate(const DepthImage& depth, const PinholeCamera&
           Vec3 p_C = base + step_z * z + step_y * y;
           for (int x = 0; x < kB; ++x, p_C += step_x) {
             if (!(p_C.z() > 0.0)) continue;
-            const double ur = std::floor(f * p_C.x() / p_C.z() + cx + 0.5), vr = std::floor(f * p_C.y() / p_C.z() + cy + 0.5);
+            double ur, vr;
+            if (!distorted) {
+              ur = std::floor(fx * p_C.x() / p_C.z() + cx + 0.5);
+              vr = std::floor(fy * p_C.y() / p_C.z() + cy + 0.5);
+            } else {
+              // Beyond the image's widest ray the lens polynomial may fold back into it.
+              const double xn = p_C.x() / p_C.z(), yn = p_C.y() / p_C.z();
+              if (!(xn >= camera.rayXMin() && xn <= camera.rayXMax() && yn >= camera.rayYMin() && yn <= camera.rayYMax()))
+                continue;
+              camera.project(p_C, &ur, &vr);
+              ur = std::floor(ur + 0.5);
+              vr = std::floor(vr + 0.5);
+            }
             if (!(ur >= 0.0 && ur < W && vr >= 0.0 && vr < H)) continue;
             const double d = depth.at(static_cast<int>(ur), static_cast<int>(vr));
-            if (!(d > 0.0 && d < d_max)) continue;
+            if (!(d > 0.0 && d >= d_min && d < d_max)) continue;
             const double sdf = d - p_C.z();
             if (sdf < -trunc) continue;  // hidden behind the surface
             const float s = std::min(static_cast<float>(sdf), trunc_f);

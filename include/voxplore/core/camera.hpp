@@ -1,53 +1,144 @@
-// Pinhole depth camera as defined by the FLYBO benchmark (thesis §3.4.1).
+// Depth camera model: pinhole intrinsics (fx, fy, cx, cy), optional Brown–Conrady lens
+// distortion, the range the sensor measures in, and its mount on the body (T_BC). The FLYBO
+// benchmark's idealised camera (thesis §3.4.1, eq. 3.1 / 3.2: square pixels, principal point
+// at the image centre, size from two fields of view) is one preset of it.
 #pragma once
 
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "voxplore/core/pose.hpp"
 
 namespace voxplore {
 
-/// Settings of a depth camera. Angles in radians, range in metres.
-struct CameraConfig {
-  int width_px = 600;            ///< r_h, image columns
-  double fov_h_rad = 1.5707963267948966;  ///< horizontal field of view (90°)
-  double fov_v_rad = 1.2869724218144875;  ///< vertical field of view (73.74°)
-  double d_max_m = 5.0;          ///< z-depth beyond which the sensor returns nothing
+/// Brown–Conrady lens distortion of normalised image coordinates (x, y) = (X/Z, Y/Z), in the
+/// order OpenCV and ROS write the coefficients (k1, k2, p1, p2, k3):
+///   r² = x² + y², radial = 1 + k1 r² + k2 r⁴ + k3 r⁶
+///   x_d = x · radial + 2 p1 x y + p2 (r² + 2 x²)
+///   y_d = y · radial + p1 (r² + 2 y²) + 2 p2 x y
+/// The pixel is then (fx x_d + cx, fy y_d + cy). A depth image whose driver already removed
+/// the distortion (RealSense, the TUM and 7-Scenes recordings) has all five at zero.
+struct BrownConrady {
+  double k1 = 0.0, k2 = 0.0, p1 = 0.0, p2 = 0.0, k3 = 0.0;
 
-  /// Throws InvalidArgument naming the field, its value and the allowed range.
+  bool isZero() const { return k1 == 0.0 && k2 == 0.0 && p1 == 0.0 && p2 == 0.0 && k3 == 0.0; }
+  /// The distorted normalised point of an undistorted one.
+  Vec2 distort(const Vec2& x_n) const;
+  /// The undistorted normalised point whose distortion is x_d (Newton's method from x_d).
+  /// Returns false if it does not converge to 1e-12 within 30 steps.
+  bool undistort(const Vec2& x_d, Vec2* x_n) const;
+};
+
+/// Settings of a depth camera. Pixel (u, v) with integer u in [0, width) is the sample at
+/// image coordinate u (no half-pixel offset), as in the thesis; depth is the z-depth along
+/// the optical axis, in metres.
+struct CameraConfig {
+  /// The FLYBO camera (flybo()).
+  CameraConfig();
+
+  int width_px = 0;       ///< image columns
+  int height_px = 0;      ///< image rows
+  double fx_px = 0.0;     ///< focal length along x (columns), pixels
+  double fy_px = 0.0;     ///< focal length along y (rows), pixels
+  double cx_px = 0.0;     ///< principal point, column coordinate
+  double cy_px = 0.0;     ///< principal point, row coordinate
+  double d_min_m = 0.0;   ///< readings below this are invalid (the sensor's minimum range)
+  double d_max_m = 0.0;   ///< z-depth at and beyond which the sensor returns nothing
+  BrownConrady distortion;  ///< all zero: an undistorted (rectified) image
+  /// Pose of the camera's optical frame in the body frame (FLU): by default looking along x_B
+  /// from the centre of mass (R_BC_optical()); a real mount sits some centimetres forward.
+  Transform T_BC;
+
+  /// Throws InvalidArgument naming the field, its value and the allowed range; also when the
+  /// distortion cannot be inverted over the image (a pixel whose ray does not converge).
   void validate() const;
 
+  /// Horizontal and vertical field of view. For a camera made by fromFieldOfView these are
+  /// the values it was given (the view gain and the observable volume use them, thesis
+  /// §3.4.1); otherwise the angle between the rays through the outer pixel edges on the
+  /// principal point's row and column.
+  double fovHorizontalRad() const;
+  double fovVerticalRad() const;
+  /// True for a camera made by fromFieldOfView whose intrinsics are still those of eq. 3.1.
+  bool isFieldOfViewPreset() const;
+
+  /// Thesis eq. 3.1: r_v = r_h tan(fov_v/2) / tan(fov_h/2) rounded to whole rows,
+  /// f = r_v / (2 tan(fov_v/2)), principal point at (r_h/2, r_v/2), square pixels. Throws
+  /// InvalidArgument for a width or angles out of range.
+  static CameraConfig fromFieldOfView(int width_px, double fov_h_rad, double fov_v_rad, double d_max_m);
   /// FLYBO default: 600 px, 90° × 73.74°, 5 m (thesis §3.4.1).
   static CameraConfig flybo();
   /// FLYBO large scenes: 600 px, 115° × 99.3°, 7 m.
   static CameraConfig flyboWide();
+
+ private:
+  // The angles a fromFieldOfView camera was made from, with the intrinsics they gave (the
+  // preset stays a preset only while those are unchanged); zero for any other camera.
+  double nominal_fov_h_rad_ = 0.0, nominal_fov_v_rad_ = 0.0;
+  int nominal_width_px_ = 0, nominal_height_px_ = 0;
+  double nominal_f_px_ = 0.0;
+  struct Uninitialised {};
+  explicit CameraConfig(Uninitialised);
 };
 
-/// Pinhole model of thesis eq. 3.1 / 3.2. Pixel (u, v) with integer u in [0, width) is the
-/// sample at image coordinate u (no half-pixel offset), as in the thesis; the pixel a
-/// projected point falls on is the nearest integer coordinate.
+/// Pixel ⇄ camera-frame geometry of a CameraConfig (thesis eq. 3.1 / 3.2 for an undistorted
+/// camera). A distorted camera keeps a table of every pixel's undistorted ray, computed once.
 class PinholeCamera {
  public:
+  /// Validates the settings (throws InvalidArgument).
   explicit PinholeCamera(const CameraConfig& config);
 
   const CameraConfig& config() const { return config_; }
-  int width() const { return width_; }
-  int height() const { return height_; }
-  double focalPx() const { return f_px_; }
-  double cxPx() const { return cx_px_; }
-  double cyPx() const { return cy_px_; }
+  int width() const { return config_.width_px; }
+  int height() const { return config_.height_px; }
+  double fx() const { return config_.fx_px; }
+  double fy() const { return config_.fy_px; }
+  double cx() const { return config_.cx_px; }
+  double cy() const { return config_.cy_px; }
+  double dMin() const { return config_.d_min_m; }
   double dMax() const { return config_.d_max_m; }
+  bool distorted() const { return !rays_.empty(); }
+  const Transform& T_BC() const { return config_.T_BC; }
 
-  /// Thesis eq. 3.2: camera-frame point of pixel coordinate (u, v) at z-depth `depth_m`.
+  /// Thesis eq. 3.2: camera-frame point of pixel coordinate (u, v) at z-depth `depth_m`
+  /// (through the lens model when the camera is distorted).
   Vec3 backProject(double u_px, double v_px, double depth_m) const {
-    return Vec3((u_px - cx_px_) * depth_m / f_px_, (v_px - cy_px_) * depth_m / f_px_, depth_m);
+    if (rays_.empty()) return Vec3((u_px - config_.cx_px) * depth_m / config_.fx_px,
+                                   (v_px - config_.cy_px) * depth_m / config_.fy_px, depth_m);
+    const Vec2 x_n = undistortedRay(u_px, v_px);
+    return Vec3(x_n.x() * depth_m, x_n.y() * depth_m, depth_m);
   }
 
-  /// Inverse of eq. 3.2. Returns false for points at or behind the optical centre.
+  /// Undistorted normalised ray (X/Z, Y/Z) of integer pixel (u, v): from the table for a
+  /// distorted camera, else ((u - cx)/fx, (v - cy)/fy).
+  Vec2 pixelRay(int u, int v) const {
+    if (rays_.empty()) return Vec2((u - config_.cx_px) / config_.fx_px, (v - config_.cy_px) / config_.fy_px);
+    const std::size_t i = 2 * (static_cast<std::size_t>(v) * config_.width_px + u);
+    return Vec2(rays_[i], rays_[i + 1]);
+  }
+  /// The per-pixel table of a distorted camera, (x, y) per pixel in raster order; empty for
+  /// an undistorted one.
+  const std::vector<double>& rayTable() const { return rays_; }
+  /// Bounds of the normalised rays through the image's outer pixel edges (-0.5 and
+  /// width - 0.5, height - 0.5): every pixel's ray lies within them.
+  double rayXMin() const { return ray_x_min_; }
+  double rayXMax() const { return ray_x_max_; }
+  double rayYMin() const { return ray_y_min_; }
+  double rayYMax() const { return ray_y_max_; }
+
+  /// Inverse of eq. 3.2 (and of the lens model). Returns false for points at or behind the
+  /// optical centre.
   bool project(const Vec3& p_C, double* u_px, double* v_px) const {
     if (!(p_C.z() > 0.0)) return false;
-    *u_px = f_px_ * p_C.x() / p_C.z() + cx_px_;
-    *v_px = f_px_ * p_C.y() / p_C.z() + cy_px_;
+    if (config_.distortion.isZero()) {
+      *u_px = config_.fx_px * p_C.x() / p_C.z() + config_.cx_px;
+      *v_px = config_.fy_px * p_C.y() / p_C.z() + config_.cy_px;
+      return true;
+    }
+    const Vec2 x_d = config_.distortion.distort(Vec2(p_C.x() / p_C.z(), p_C.y() / p_C.z()));
+    *u_px = config_.fx_px * x_d.x() + config_.cx_px;
+    *v_px = config_.fy_px * x_d.y() + config_.cy_px;
     return true;
   }
 
@@ -55,12 +146,11 @@ class PinholeCamera {
   bool pixelOf(const Vec3& p_C, int* u, int* v) const;
 
  private:
+  Vec2 undistortedRay(double u_px, double v_px) const;
+
   CameraConfig config_;
-  int width_ = 0;
-  int height_ = 0;
-  double f_px_ = 0.0;
-  double cx_px_ = 0.0;
-  double cy_px_ = 0.0;
+  std::vector<double> rays_;  // distorted cameras: undistorted (x, y) of every pixel
+  double ray_x_min_ = 0.0, ray_x_max_ = 0.0, ray_y_min_ = 0.0, ray_y_max_ = 0.0;
 };
 
 }  // namespace voxplore

@@ -13,6 +13,11 @@ struct ViewGainConfig {
   double fov_h_rad = 1.5707963267948966;    ///< camera horizontal field of view (window width)
   double fov_v_rad = 1.2869724218144875;    ///< camera vertical field of view (elevations cast)
   double d_max_m = 5.0;                     ///< ray length (camera range)
+  /// The camera's mount (CameraConfig::T_BC): its height above the body origin, and the
+  /// elevation of its optical axis (the cast elevations are centred on it). Its horizontal
+  /// offset turns with the yaw the gain is choosing and is neglected (decisions.md).
+  double camera_height_m = 0.0;
+  double camera_elevation_rad = 0.0;
   /// Throws InvalidArgument naming the field, its value and the allowed range.
   void validate() const;
 };

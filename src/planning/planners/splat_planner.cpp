@@ -190,9 +190,11 @@ PlanResult SplatPlanner::plan(const PlanningContext& ctx) {
 
   ViewGainConfig vg;
   vg.step_rad = config_.panorama_step_rad;
-  vg.fov_h_rad = ctx.camera.fov_h_rad;
-  vg.fov_v_rad = ctx.camera.fov_v_rad;
+  vg.fov_h_rad = ctx.camera.fovHorizontalRad();
+  vg.fov_v_rad = ctx.camera.fovVerticalRad();
   vg.d_max_m = ctx.camera.d_max_m;
+  vg.camera_height_m = ctx.camera.T_BC.translation().z();
+  vg.camera_elevation_rad = std::asin(std::clamp(ctx.camera.T_BC.linear().col(2).z(), -1.0, 1.0));
   ViewGainConfig vg_waypoint = vg;
   vg_waypoint.step_rad = config_.waypoint_panorama_step_rad;
 
