@@ -262,6 +262,52 @@ TEST(DepthCamera, PartialPacketsAtImageBordersAreCorrect) {
   expectMatchesBoxWorld(cam);
 }
 
+TEST(DepthCamera, ARealCameraMatchesTheBoxWorldThroughItsIntrinsicsAndItsLens) {
+  // 640 × 480, fx ≠ fy, principal point off the centre; then with a barrel lens, whose rays
+  // the simulated camera takes from the undistortion table and BoxWorld by back-projection.
+  CameraConfig c = CameraConfig::flybo();
+  c.width_px = 640;
+  c.height_px = 480;
+  c.fx_px = 390.7;
+  c.fy_px = 389.1;
+  c.cx_px = 321.4;
+  c.cy_px = 236.8;
+  c.d_max_m = 6.0;
+  expectMatchesBoxWorld(PinholeCamera(c));
+  c.distortion = BrownConrady{-0.28, 0.09, 0.0012, -0.0007, -0.012};
+  expectMatchesBoxWorld(PinholeCamera(c));
+}
+
+TEST(DepthCamera, HitsCloserThanTheMinimumRangeHaveNoReading) {
+  const BoxScene scene;
+  const DepthImage ref = scene.world.render(PinholeCamera(CameraConfig::flybo()), boxScenePoses()[0]);
+  // The minimum range at the median depth of the view: half its hits are too close.
+  std::vector<float> depths;
+  for (std::size_t i = 0; i < ref.size(); ++i)
+    if (ref.data()[i] > 0.0f) depths.push_back(ref.data()[i]);
+  ASSERT_GT(depths.size(), 1000u);
+  std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
+  const float d_min = depths[depths.size() / 2];
+  CameraConfig c = CameraConfig::flybo();
+  c.d_min_m = d_min;
+  const DepthCamera camera(scene.mesh, PinholeCamera(c));
+  const DepthImage img = camera.render(boxScenePoses()[0]);
+  long close = 0, far = 0;
+  for (int v = 0; v < ref.height(); ++v)
+    for (int u = 0; u < ref.width(); ++u) {
+      const float d = ref.at(u, v);
+      if (d > 0.0f && d < d_min - 1e-3f && !onSilhouetteOrCrease(ref, u, v)) {
+        ++close;
+        EXPECT_TRUE(std::isnan(img.at(u, v))) << u << ", " << v;
+      } else if (d > d_min + 1e-3f && !onSilhouetteOrCrease(ref, u, v)) {
+        ++far;
+        EXPECT_NEAR(img.at(u, v), d, 1e-4f) << u << ", " << v;
+      }
+    }
+  EXPECT_GT(close, 10000);
+  EXPECT_GT(far, 10000);
+}
+
 TEST(DepthCamera, ImageSizeFollowsEquation31) {
   const BoxScene scene;
   const DepthImage flybo = DepthCamera(scene.mesh, PinholeCamera(CameraConfig::flybo())).render(boxScenePoses()[0]);

@@ -326,3 +326,100 @@ TEST(DepthIntegrator, CameraPartlyOrWhollyOutsideTheMapBox) {
   EXPECT_NO_THROW(integrator.integrate(DepthImage(cam.width(), cam.height(), 0.0f), T3, map));
   EXPECT_EQ(map.numFree(), free_before);
 }
+
+namespace {
+
+// A RealSense D455-like depth stream: 640 × 480, fx ≠ fy, principal point off the centre,
+// 0.4 m minimum range.
+CameraConfig realSenseLike() {
+  CameraConfig c = CameraConfig::flybo();
+  c.width_px = 640;
+  c.height_px = 480;
+  c.fx_px = 390.7;
+  c.fy_px = 389.1;
+  c.cx_px = 321.4;
+  c.cy_px = 236.8;
+  c.d_min_m = 0.4;
+  c.d_max_m = 6.0;
+  return c;
+}
+
+}  // namespace
+
+TEST(DepthIntegrator, ARealCameraWithUnequalFocalLengthsMapsTheRoomOnItsSurfaces) {
+  const BoxWorld world = makeRoom();
+  const PinholeCamera cam(realSenseLike());
+  DepthIntegrator integrator(cam);
+  OccupancyMap map(roomMapConfig());
+  for (const Transform& T : roomViews()) integrator.integrate(world.render(cam, T), T, map);
+  std::size_t occupied = 0;
+  for (std::size_t i = 0; i < map.numVoxels(); ++i)
+    if (map.voxel(i).state == VoxelState::kOccupied) {
+      ++occupied;
+      ASSERT_LE(voxelToSurface(world, map.voxelCenter_W(map.indexOf(i)), kR), kR + 1e-9);
+    }
+  EXPECT_GT(occupied, 3000u);
+  // The air of the room is free where it is seen.
+  EXPECT_EQ(map.stateAt(Vec3(-1.0, 0.8, 1.3)), VoxelState::kFree);
+  EXPECT_EQ(map.stateAt(Vec3(1.0, -1.0, 1.8)), VoxelState::kFree);
+  // Behind the walls stays unknown.
+  EXPECT_EQ(map.stateAt(Vec3(2.3, 0.0, 1.3)), VoxelState::kUnknown);
+}
+
+TEST(DepthIntegrator, ReadingsBelowTheMinimumRangeAreInvalidAndCounted) {
+  const PinholeCamera cam(realSenseLike());
+  DepthIntegrator integrator(cam);
+  // Half the image at 0.3 m (under d_min = 0.4 m), half at 2 m.
+  DepthImage img(cam.width(), cam.height(), 2.0f);
+  for (int v = 0; v < cam.height() / 2; ++v)
+    for (int u = 0; u < cam.width(); ++u) img.at(u, v) = 0.3f;
+  MapConfig c = roomMapConfig();
+  OccupancyMap map(c);
+  const IntegrationStats st = integrator.integrate(img, cameraPose(Vec3(-1.5, 0, 1.2), 0.0), map);
+  const std::size_t half = static_cast<std::size_t>(cam.width()) * (cam.height() / 2);
+  EXPECT_EQ(st.pixels_invalid, half);
+  EXPECT_EQ(st.pixels_valid, cam.width() * static_cast<std::size_t>(cam.height()) - half);
+  // Nothing is written at 0.3 m in front of the camera, up the upper half of the image.
+  EXPECT_EQ(map.stateAt(Vec3(-1.2, 0.0, 1.3)), VoxelState::kUnknown);
+  EXPECT_EQ(map.stateAt(Vec3(0.5, 0.0, 1.0)), VoxelState::kOccupied);  // 2 m ahead, lower half
+}
+
+TEST(DepthIntegrator, ADistortedCameraMapsAWallOnTheWallThroughItsRayTable) {
+  // The room's corner seen obliquely (35° off the wall's normal) through a Kinect-like barrel
+  // lens; the image is rendered through the lens (BoxWorld back-projects every pixel with the
+  // camera's model). Mapped with the lens model, every occupied voxel lies on a surface;
+  // mapped as if the image were undistorted, the edges of the view land off the walls.
+  CameraConfig c = realSenseLike();
+  c.d_min_m = 0.0;
+  c.distortion = BrownConrady{-0.28, 0.09, 0.0012, -0.0007, -0.012};
+  const PinholeCamera lens(c);
+  c.distortion = BrownConrady{};
+  const PinholeCamera pinhole(c);
+  const BoxWorld world = makeRoom();
+  MapConfig mc = roomMapConfig();
+  mc.resolution_m = 0.05;
+  const Transform T = cameraPose(Vec3(-1.2, 0.6, 1.2), -0.61, -0.15);
+  const DepthImage img = world.render(lens, T);
+  // Through the lens the image's edge sees farther off axis than the pinhole would.
+  EXPECT_LT(lens.rayXMin(), pinhole.rayXMin() - 0.05);
+  const auto offSurface = [&](const PinholeCamera& model, std::size_t* occupied) {
+    OccupancyMap map(mc);
+    DepthIntegrator(model).integrate(img, T, map);
+    std::size_t off = 0;
+    *occupied = 0;
+    for (std::size_t i = 0; i < map.numVoxels(); ++i)
+      if (map.voxel(i).state == VoxelState::kOccupied) {
+        ++*occupied;
+        off += voxelToSurface(world, map.voxelCenter_W(map.indexOf(i)), mc.resolution_m) > mc.resolution_m + 1e-9;
+      }
+    return off;
+  };
+  std::size_t n_lens = 0, n_pinhole = 0;
+  const std::size_t off_lens = offSurface(lens, &n_lens);
+  const std::size_t off_pinhole = offSurface(pinhole, &n_pinhole);
+  std::printf("through the lens: %zu occupied voxels, %zu off the surfaces; as a pinhole %zu of %zu\n", n_lens, off_lens,
+              off_pinhole, n_pinhole);
+  EXPECT_GT(n_lens, 5000u);
+  EXPECT_EQ(off_lens, 0u);
+  EXPECT_GT(off_pinhole, n_pinhole / 10);
+}
