@@ -12,12 +12,13 @@ def crc(b):
     return struct.pack("<I", zlib.crc32(b) & 0xFFFFFFFF)
 
 
-def map_file(box_min, box_max, res, fill):
+def map_file(box_min, box_max, res, fill, version=1):
     dims = [math.ceil((hi - lo) / res - 1e-9) for lo, hi in zip(box_min, box_max)]
     n = dims[0] * dims[1] * dims[2]
-    b = b"VXPLRMAP" + struct.pack("<I", 1)
+    b = b"VXPLRMAP" + struct.pack("<I", version)
     b += struct.pack("<3d", *box_min) + struct.pack("<3d", *box_max)
-    b += struct.pack("<ddiBB", res, 3.0, 1000, 1, 1)
+    # version 1: no_return_is_far, frontier option; 2: the depth pixel policy's two flags first
+    b += struct.pack("<ddiBB", res, 3.0, 1000, 1, 1) if version == 1 else struct.pack("<ddiBBB", res, 3.0, 1000, 0, 1, 0)
     b += struct.pack("<3i", *dims) + struct.pack("<Q", n)
     for i in range(n):
         tsdf, w = fill(i, n)
@@ -62,6 +63,7 @@ def write(path, data):
 
 write("fuzz/corpus/map/cube_0.2m.vxm", map_file((0, 0, 0), (1, 1, 1), 0.2, lambda i, n: (0.5, 3) if i % 4 else (0.1, 1)))
 write("fuzz/corpus/map/slab_0.1m.vxm", map_file((-0.3, -0.2, 0), (0.3, 0.2, 0.2), 0.1, lambda i, n: (-0.2, 7) if i % 5 == 0 else (0.0, 0)))
+write("fuzz/corpus/map/v2_real_sensor_0.25m.vxm", map_file((0, 0, 0), (1, 0.5, 0.5), 0.25, lambda i, n: (0.3, 2) if i % 3 else (-0.1, 4), 2))
 write("fuzz/corpus/map/unknown_0.5m.vxm", map_file((0, 0, 0), (1.5, 1, 0.5), 0.5, lambda i, n: (0.0, 0)))
 obs = observable_payload((20, 15, 10))
 write("fuzz/corpus/caches/0_observable_file.bin", b"\x00" + envelope(b"VXPLOBSV", 3, obs))

@@ -1,6 +1,7 @@
 // DepthCamera (Embree) against analytic depth: planes, the exact ray–box renderer, castRay.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <functional>

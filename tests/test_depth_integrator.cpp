@@ -286,7 +286,7 @@ TEST(DepthIntegrator, NoReturnPolicyDecidesWhetherEmptyPixelsClearSpace) {
   EXPECT_EQ(far_map.stateAt(Vec3(4.9, 0, 1.2)), VoxelState::kFree);
   EXPECT_EQ(far_map.stateAt(Vec3(5.2, 0, 1.2)), VoxelState::kUnknown);
 
-  c.no_return_is_far = false;
+  c.depth_pixels = DepthPixelPolicy::realSensor();
   OccupancyMap cautious(c);
   integrator.integrate(empty, T, cautious);
   EXPECT_EQ(cautious.numFree() + cautious.numOccupied(), 0u);
@@ -422,4 +422,108 @@ TEST(DepthIntegrator, ADistortedCameraMapsAWallOnTheWallThroughItsRayTable) {
   EXPECT_GT(n_lens, 5000u);
   EXPECT_EQ(off_lens, 0u);
   EXPECT_GT(off_pinhole, n_pinhole / 10);
+}
+
+TEST(DepthIntegrator, AZeroFromARealSensorNeverClearsAKnownWallAGenuineNoReturnDoes) {
+  // The room's +x wall (x = 1.97) mapped from 1.5 m; then frames whose middle third reads 0.
+  const BoxWorld world = makeRoom();
+  const PinholeCamera cam(CameraConfig::flybo());
+  const Transform T = cameraPose(Vec3(0.4, 0.9, 1.6), 0.0, 0.0);  // above the table, facing the wall
+  const DepthImage wall = world.render(cam, T);
+  DepthImage holed = wall;
+  for (int v = 0; v < cam.height(); ++v)
+    for (int u = cam.width() / 3; u < 2 * cam.width() / 3; ++u) holed.at(u, v) = 0.0f;
+  const Vec3 on_wall(1.95, 0.9, 1.6), behind(2.25, 0.9, 1.6);
+  for (const bool real : {true, false}) {
+    MapConfig c = roomMapConfig();
+    c.depth_pixels = real ? DepthPixelPolicy::realSensor() : DepthPixelPolicy::simulator();
+    OccupancyMap map(c);
+    DepthIntegrator integrator(cam);
+    for (int n = 0; n < 3; ++n) integrator.integrate(wall, T, map);
+    ASSERT_EQ(map.stateAt(on_wall), VoxelState::kOccupied);
+    ASSERT_EQ(map.stateAt(behind), VoxelState::kUnknown);
+    std::size_t free_before = map.numFree();
+    std::vector<VoxelState> before;
+    for (const Voxel& v : map.voxels()) before.push_back(v.state);
+    IntegrationStats st;
+    for (int n = 0; n < 20; ++n) st = integrator.integrate(holed, T, map);
+    const std::size_t zeros = static_cast<std::size_t>(cam.height()) * (2 * cam.width() / 3 - cam.width() / 3);
+    EXPECT_EQ(st.pixels_zero, zeros);
+    if (real) {
+      // Invalid: the wall stays, nothing behind it becomes free, no voxel is cleared.
+      EXPECT_EQ(st.pixels_invalid, zeros);
+      EXPECT_EQ(st.pixels_no_return, 0u);
+      EXPECT_EQ(map.stateAt(on_wall), VoxelState::kOccupied);
+      EXPECT_EQ(map.stateAt(behind), VoxelState::kUnknown);
+      std::size_t newly_free = 0;
+      for (std::size_t i = 0; i < map.numVoxels(); ++i)
+        newly_free += before[i] != VoxelState::kFree && map.voxel(i).state == VoxelState::kFree;
+      EXPECT_EQ(newly_free, 0u);
+    } else {
+      // The simulator's 0 is a genuine "nothing within 5 m": it clears through the wall.
+      EXPECT_EQ(st.pixels_no_return, zeros);
+      EXPECT_EQ(map.stateAt(on_wall), VoxelState::kFree);
+      EXPECT_EQ(map.stateAt(behind), VoxelState::kFree);
+      EXPECT_GT(map.numFree(), free_before);
+    }
+  }
+}
+
+TEST(DepthIntegrator, ReadingsBeyondTheRangeAreNoReturnOnlyWhereThePolicySaysSo) {
+  const PinholeCamera cam(CameraConfig::flybo());
+  DepthImage img(cam.width(), cam.height(), 7.0f);  // beyond d_max = 5 m, e.g. a decoded saturation code
+  const Transform T = cameraPose(Vec3(-1.0, 0, 1.2), 0.0);
+  for (const DepthPixelPolicy policy : {DepthPixelPolicy{true, false}, DepthPixelPolicy{false, true}}) {
+    MapConfig c = roomMapConfig();
+    c.depth_pixels = policy;
+    OccupancyMap map(c);
+    const IntegrationStats st = DepthIntegrator(cam).integrate(img, T, map);
+    EXPECT_EQ(st.pixels_beyond_range, img.size());
+    EXPECT_EQ(st.pixels_no_return, policy.beyond_range_is_no_return ? img.size() : 0u);
+    EXPECT_EQ(map.numFree() > 0, policy.beyond_range_is_no_return);
+  }
+}
+
+TEST(DepthIntegrator, AMeasuredPoseOffByOneInTenThousandIsIntegratedLikeTheExactOne) {
+  // A camera-to-world rotation as a dataset stores it (7 significant digits) or a float
+  // quaternion gives it: RᵀR − I of about 1e-4. Re-orthonormalised, it maps as the exact
+  // pose; a scaled or sheared matrix is refused with its figure.
+  const BoxWorld world = makeRoom();
+  const PinholeCamera cam(CameraConfig::flybo());
+  const Transform T = cameraPose(Vec3(-0.3, 0.1, 1.3), 0.7, -0.2);
+  const DepthImage img = world.render(cam, T);
+  Transform T_noisy = T;
+  Mat3 E;
+  E << 0.6, -0.3, 0.8, 0.1, -0.9, 0.4, -0.7, 0.2, 0.5;  // a full perturbation: scale, shear and turn
+  T_noisy.linear() += 1e-4 * E;
+  const std::string err = rigidTransformError(T_noisy);
+  ASSERT_NE(err.find("not orthonormal"), std::string::npos);  // refused before this change
+  OccupancyMap exact(roomMapConfig()), noisy(roomMapConfig());
+  DepthIntegrator integrator(cam);
+  integrator.integrate(img, T, exact);
+  EXPECT_NO_THROW(integrator.integrate(img, T_noisy, noisy));
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < exact.numVoxels(); ++i) differ += exact.voxel(i).state != noisy.voxel(i).state;
+  EXPECT_LE(differ, exact.numFree() / 1000) << differ << " voxels differ";
+  const Transform T_clean = orthonormalisedPose(T_noisy, "T");
+  EXPECT_TRUE(rigidTransformError(T_clean, 1e-12).empty());
+  EXPECT_LT((T_clean.linear() - T.linear()).cwiseAbs().maxCoeff(), 1e-4);
+  // An exact pose is used as given, bit for bit.
+  EXPECT_TRUE(orthonormalisedPose(T, "T").matrix() == T.matrix());
+
+  for (const double s : {1.01, 0.995}) {
+    Transform T_scaled = T;
+    T_scaled.linear() *= s;
+    try {
+      integrator.integrate(img, T_scaled, exact);
+      ADD_FAILURE() << "a rotation scaled by " << s << " was accepted";
+    } catch (const InvalidArgument& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("camera pose T_WC is not a rigid transform"), std::string::npos) << what;
+      EXPECT_NE(what.find("allowed 0.001"), std::string::npos) << what;
+    }
+  }
+  Transform T_sheared = T;
+  T_sheared.linear() = T.linear() * (Mat3() << 1, 0.01, 0, 0, 1, 0, 0, 0, 1).finished();
+  EXPECT_THROW(integrator.integrate(img, T_sheared, exact), InvalidArgument);
 }

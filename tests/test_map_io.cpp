@@ -57,7 +57,7 @@ TEST(MapIo, SaveLoadRoundTripsBitForBit) {
   ASSERT_GT(map.numOccupied(), 500u);
   ASSERT_GT(map.numFrontiers(), 100u);
   const std::string bytes = bytesOf(map);
-  EXPECT_EQ(bytes.size(), 8 + 4 + 6 * 8 + 8 + 8 + 4 + 2 + 12 + 8 + map.numVoxels() * 6 + 4);
+  EXPECT_EQ(bytes.size(), 8 + 4 + 6 * 8 + 8 + 8 + 4 + 3 + 12 + 8 + map.numVoxels() * 6 + 4);
   std::istringstream is(bytes);
   const OccupancyMap back = loadMap(is);
   EXPECT_EQ(bytesOf(back), bytes);
@@ -77,6 +77,35 @@ TEST(MapIo, SaveLoadRoundTripsBitForBit) {
   EXPECT_EQ(back.numOccupied(), map.numOccupied());
   EXPECT_EQ(back.numFrontiers(), map.numFrontiers());
   EXPECT_EQ(back.frontierIndices(), map.frontierIndices());
+}
+
+TEST(MapIo, TheDepthPixelPolicyRoundTripsAndVersionOneFilesAreStillRead) {
+  OccupancyMap map = exploredRoom();
+  for (const DepthPixelPolicy policy : {DepthPixelPolicy{false, true}, DepthPixelPolicy{true, false},
+                                        DepthPixelPolicy::realSensor(), DepthPixelPolicy::simulator()}) {
+    MapConfig c = map.config();
+    c.depth_pixels = policy;
+    OccupancyMap m(c);
+    std::istringstream is(bytesOf(m));
+    EXPECT_EQ(loadMap(is).config().depth_pixels, policy);
+  }
+  // The same map as version 1 wrote it: one no_return_is_far byte where version 2 has the
+  // policy's two (offset 8 + 4 + 48 + 8 + 8 + 4 = 80), and its own checksum.
+  const std::string v2 = bytesOf(map);
+  ASSERT_EQ(v2[8], 2);
+  for (const char far : {'\1', '\0'}) {
+    std::string v1 = v2.substr(0, 80) + far + v2.substr(82, v2.size() - 4 - 82);
+    v1[8] = 1;
+    const std::uint32_t sum = crc32(reinterpret_cast<const unsigned char*>(v1.data()), v1.size());
+    v1.append(reinterpret_cast<const char*>(&sum), 4);
+    std::istringstream is(v1);
+    const OccupancyMap back = loadMap(is);
+    EXPECT_EQ(back.config().depth_pixels, far ? DepthPixelPolicy::simulator() : DepthPixelPolicy::realSensor());
+    EXPECT_EQ(back.config().frontier_requires_no_occupied_neighbour, true);
+    ASSERT_EQ(back.numVoxels(), map.numVoxels());
+    EXPECT_EQ(back.numOccupied(), map.numOccupied());
+    EXPECT_EQ(back.frontierIndices(), map.frontierIndices());
+  }
 }
 
 TEST(MapIo, FileRoundTrip) {
@@ -116,9 +145,9 @@ TEST(MapIo, TruncatedOrForeignFilesAreRefusedWithAReason) {
   EXPECT_NE(expectFormatError(bytes.substr(0, bytes.size() - 1000)).find("truncated"), std::string::npos);
   EXPECT_NE(expectFormatError(bytes + "x").find("does not match"), std::string::npos);
   EXPECT_NE(expectFormatError("PK\x03\x04 this is a zip file, not a map....").find("magic"), std::string::npos);
-  std::string v2 = bytes;
-  v2[8] = 2;
-  EXPECT_NE(expectFormatError(v2).find("version 2"), std::string::npos);
+  std::string v3 = bytes;
+  v3[8] = 3;
+  EXPECT_NE(expectFormatError(v3).find("version 3 is not supported (this build reads 1 and 2)"), std::string::npos);
   EXPECT_FALSE(expectFormatError("").empty());
 }
 

@@ -101,13 +101,16 @@ inline int floorToInt(float x) {
 
 struct RowCounts {
   std::uint32_t valid = 0;
-  std::uint32_t no_return = 0;
+  std::uint32_t zero = 0;    // d == 0
+  std::uint32_t far = 0;     // finite, d ≥ d_max
+  std::uint32_t below = 0;   // 0 < d < d_min
   float max_depth = 0.0f;
 };
 
 // Classifies a row of depth readings: 0 < d < d_max with d ≥ d_min is valid (copied to dv,
-// others -1); 0 and finite readings at or beyond d_max are "no return"; NaN, ±inf, negative
-// readings and readings below d_min are faults (counted by elimination).
+// others -1); zeros, finite readings at or beyond d_max and readings below d_min are counted
+// apart (the policy decides which are "no return"); NaN, ±inf and negative readings are faults
+// (counted by elimination).
 VOXPLORE_ROW_LOOP RowCounts classifyRow(const float* row, int W, float d_min, float d_max, float* dv) {
   // Simple single-purpose loops over a row held in L1, so that each one vectorises. The
   // counts work on the IEEE-754 bit patterns: for non-negative floats they order like the
@@ -116,20 +119,25 @@ VOXPLORE_ROW_LOOP RowCounts classifyRow(const float* row, int W, float d_min, fl
   std::memcpy(&dmax_bits, &d_max, sizeof dmax_bits);
   std::memcpy(&dmin_bits, &d_min, sizeof dmin_bits);
   for (int u = 0; u < W; ++u) dv[u] = (row[u] > 0.0f && row[u] >= d_min && row[u] < d_max) ? row[u] : -1.0f;
-  std::uint32_t valid_n = 0, no_return_n = 0, max_bits = 0;
+  std::uint32_t valid_n = 0, zero_n = 0, far_n = 0, below_n = 0, max_bits = 0;
   for (int u = 0; u < W; ++u) {
     const std::uint32_t b = __builtin_bit_cast(std::uint32_t, row[u]);
     const std::uint32_t valid = ((b - 1u) < (dmax_bits - 1u)) & (b >= dmin_bits) ? 1u : 0u;  // d_min ≤ d < d_max, d > 0
     const std::uint32_t zero = (b & 0x7fffffffu) == 0u ? 1u : 0u;
     const std::uint32_t far = (b >= dmax_bits && b < 0x7f800000u) ? 1u : 0u;  // finite, >= d_max
+    const std::uint32_t below = (b != 0u) & (b < dmin_bits) ? 1u : 0u;  // 0 < d < d_min
     valid_n += valid;
-    no_return_n += zero | far;
+    zero_n += zero;
+    far_n += far;
+    below_n += below;
     const std::uint32_t vb = b & (0u - valid);
     max_bits = max_bits > vb ? max_bits : vb;
   }
   RowCounts rc;
   rc.valid = valid_n;
-  rc.no_return = no_return_n;
+  rc.zero = zero_n;
+  rc.far = far_n;
+  rc.below = below_n;
   std::memcpy(&rc.max_depth, &max_bits, sizeof rc.max_depth);
   return rc;
 }
@@ -273,12 +281,12 @@ DepthIntegrator::DepthIntegrator(DepthIntegrator&&) noexcept = default;
 DepthIntegrator& DepthIntegrator::operator=(DepthIntegrator&&) noexcept = default;
 const PinholeCamera& DepthIntegrator::camera() const { return impl_->camera; }
 
-IntegrationStats DepthIntegrator::integrate(const DepthImage& depth, const Transform& T_WC, OccupancyMap& map) {
+IntegrationStats DepthIntegrator::integrate(const DepthImage& depth, const Transform& T_WC_measured, OccupancyMap& map) {
   const PinholeCamera& cam = impl_->camera;
   if (depth.width() != cam.width() || depth.height() != cam.height())
     throw InvalidArgument("depth image is " + std::to_string(depth.width()) + "x" + std::to_string(depth.height()) +
                           " but the camera is " + std::to_string(cam.width()) + "x" + std::to_string(cam.height()));
-  requireRigidTransform(T_WC, "camera pose T_WC");
+  const Transform T_WC = orthonormalisedPose(T_WC_measured, "camera pose T_WC");
   if (map.pendingChanges() != 0) map.commitUpdate();
 
   IntegrationStats st;
@@ -307,11 +315,11 @@ IntegrationStats DepthIntegrator::integrate(const DepthImage& depth, const Trans
   impl_->bandPass(o_v, map, st);
   const auto t2 = Clock::now();
 
-  // Step (b) reaches d_max when no-return pixels mean "far"; otherwise only as deep as the
-  // farthest measured surface plus its band.
+  // Step (b) reaches d_max when some pixel is "no return" by the map's DepthPixelPolicy;
+  // otherwise only as deep as the farthest measured surface plus its band.
   const float d_max = static_cast<float>(cam.dMax());
   float far_m = std::min(d_max, max_valid_depth + static_cast<float>(map.config().truncationM()));
-  if (any_no_return && map.config().no_return_is_far) far_m = d_max;
+  if (any_no_return) far_m = d_max;
   if (far_m > 0.0f) impl_->projectionPass(depth, R_WC, o_v, far_m, map, st);
   const auto t3 = Clock::now();
 
@@ -353,7 +361,7 @@ void DepthIntegrator::Impl::pixelPass(const DepthImage& depth, const Mat3& R_WC,
   row_index_b.assign(W, kNone);
   row_index_c.assign(W, kNone);
   const std::uint32_t nx = map.dims().x(), ny = map.dims().y(), nz = map.dims().z();
-  std::size_t n_valid = 0, n_no_return = 0;
+  std::size_t n_valid = 0, n_zero = 0, n_far = 0, n_below = 0;
   float max_d = 0.0f;
   for (int v = 0; v < H; ++v) {
     const Vec3 base = (R_WC.col(0) * (-cx / fx) + R_WC.col(1) * ((v - cy) / fy) + R_WC.col(2)) * inv_r;
@@ -387,9 +395,10 @@ void DepthIntegrator::Impl::pixelPass(const DepthImage& depth, const Mat3& R_WC,
       if (!distorted) return HitPoint{ox + d * (bx + fu[u] * dx), oy + d * (by + fu[u] * dy), oz + d * (bz + fu[u] * dz)};
       return HitPoint{ox + d * ray_x[u], oy + d * ray_y[u], oz + d * ray_z[u]};
     };
-    const std::uint32_t row_valid = rc.valid, row_no_return = rc.no_return;
-    n_valid += row_valid;
-    n_no_return += row_no_return;
+    n_valid += rc.valid;
+    n_zero += rc.zero;
+    n_far += rc.far;
+    n_below += rc.below;
     // The first pixel (raster order) that hits a voxel stands for it: its measured point is
     // where the voxel's band ray goes. Pixels that cannot be first are weeded out
     // (markFirstHits), the rest gathered by scanning the marks eight at a time, and their
@@ -424,9 +433,15 @@ void DepthIntegrator::Impl::pixelPass(const DepthImage& depth, const Mat3& R_WC,
       }
     }
   }
+  const DepthPixelPolicy& policy = map.config().depth_pixels;
+  const std::size_t n_no_return = (policy.zero_is_no_return ? n_zero : 0) + (policy.beyond_range_is_no_return ? n_far : 0);
   st.pixels_valid = n_valid;
   st.pixels_no_return = n_no_return;
   st.pixels_invalid = static_cast<std::size_t>(W) * H - n_valid - n_no_return;
+  st.pixels_zero = n_zero;
+  st.pixels_beyond_range = n_far;
+  st.pixels_below_range = n_below;
+  st.pixels_faulty = static_cast<std::size_t>(W) * H - n_valid - n_zero - n_far - n_below;
   max_valid_depth = max_d;
   any_no_return = n_no_return > 0;
 }
@@ -545,7 +560,8 @@ void DepthIntegrator::Impl::projectionPass(const DepthImage& depth, const Mat3& 
   const Index3& dims = map.dims();
   const float trunc_m = static_cast<float>(map.config().truncationM());
   const float inv_trunc = 1.0f / trunc_m;
-  const bool no_return_is_far = map.config().no_return_is_far;
+  const bool zero_is_no_return = map.config().depth_pixels.zero_is_no_return;
+  const bool beyond_is_no_return = map.config().depth_pixels.beyond_range_is_no_return;
   const float d_max = static_cast<float>(camera.dMax()), d_min = static_cast<float>(camera.dMin());
   constexpr double kMinZ = 1e-3;
 
@@ -639,7 +655,7 @@ void DepthIntegrator::Impl::projectionPass(const DepthImage& depth, const Mat3& 
             if (dn < -kShell) continue;  // occluded by the measured surface
             map.fuse(idx, dn, 1);
           }
-        } else if (no_return_is_far && std::isfinite(d) && (d == 0.0f || d >= d_max)) {
+        } else if ((zero_is_no_return && d == 0.0f) || (beyond_is_no_return && std::isfinite(d) && d >= d_max)) {
           map.fuse(idx, 1.0f, 1);
         } else {
           continue;

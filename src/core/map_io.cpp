@@ -62,7 +62,8 @@ void saveMap(const OccupancyMap& map, std::ostream& out) {
   w.put<double>(c.resolution_m);
   w.put<double>(c.truncation_voxels);
   w.put<std::int32_t>(c.weight_cap);
-  w.put<std::uint8_t>(c.no_return_is_far ? 1 : 0);
+  w.put<std::uint8_t>(c.depth_pixels.zero_is_no_return ? 1 : 0);
+  w.put<std::uint8_t>(c.depth_pixels.beyond_range_is_no_return ? 1 : 0);
   w.put<std::uint8_t>(c.frontier_requires_no_occupied_neighbour ? 1 : 0);
   for (int a = 0; a < 3; ++a) w.put<std::int32_t>(map.dims()[a]);
   w.put<std::uint64_t>(map.numVoxels());
@@ -91,8 +92,8 @@ OccupancyMap loadMap(std::istream& in) {
   Reader r(buf.data(), buf.size());
   for (std::size_t i = 0; i < sizeof(kMagic); ++i) r.get<char>("magic");
   const auto version = r.get<std::uint32_t>("version");
-  if (version != kMapFormatVersion)
-    throw FormatError("map file format version " + std::to_string(version) + " is not supported (this build reads " +
+  if (version != 1 && version != kMapFormatVersion)
+    throw FormatError("map file format version " + std::to_string(version) + " is not supported (this build reads 1 and " +
                       std::to_string(kMapFormatVersion) + ")");
   // Checksum before anything else: a flipped byte anywhere is reported as such.
   const std::size_t body = buf.size() - 4;
@@ -104,7 +105,15 @@ OccupancyMap loadMap(std::istream& in) {
   c.resolution_m = r.get<double>("resolution_m");
   c.truncation_voxels = r.get<double>("truncation_voxels");
   c.weight_cap = r.get<std::int32_t>("weight_cap");
-  c.no_return_is_far = r.get<std::uint8_t>("no_return_is_far") != 0;
+  if (version == 1) {
+    // Version 1 held one flag, no_return_is_far: 0 and readings ≥ d_max were both no return
+    // (they cleared) or both not.
+    const bool no_return_is_far = r.get<std::uint8_t>("no_return_is_far") != 0;
+    c.depth_pixels = no_return_is_far ? DepthPixelPolicy::simulator() : DepthPixelPolicy::realSensor();
+  } else {
+    c.depth_pixels.zero_is_no_return = r.get<std::uint8_t>("depth pixel policy") != 0;
+    c.depth_pixels.beyond_range_is_no_return = r.get<std::uint8_t>("depth pixel policy") != 0;
+  }
   c.frontier_requires_no_occupied_neighbour = r.get<std::uint8_t>("frontier option") != 0;
   Index3 dims;
   for (int a = 0; a < 3; ++a) dims[a] = r.get<std::int32_t>("dims");

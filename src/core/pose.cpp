@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include <Eigen/SVD>
+
 #include "voxplore/core/error.hpp"
 
 namespace voxplore {
@@ -27,6 +29,16 @@ std::string rigidTransformError(const Transform& T, double tol) {
 void requireRigidTransform(const Transform& T, const char* what, double tol) {
   const std::string err = rigidTransformError(T, tol);
   if (!err.empty()) throw InvalidArgument(std::string(what) + " is not a rigid transform: " + err);
+}
+
+Transform orthonormalisedPose(const Transform& T, const char* what, double tol) {
+  if (rigidTransformError(T).empty()) return T;  // exact to 1e-6: as given, bit for bit
+  requireRigidTransform(T, what, tol);
+  const Eigen::JacobiSVD<Mat3> svd(T.linear(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Transform out = Transform::Identity();
+  out.linear() = svd.matrixU() * svd.matrixV().transpose();  // det +1: T's determinant is positive
+  out.translation() = T.translation();
+  return out;
 }
 
 Mat3 R_BC_optical() {

@@ -102,12 +102,13 @@ ReconstructionTsdf& ReconstructionTsdf::operator=(ReconstructionTsdf&&) noexcept
 const ReconstructionConfig& ReconstructionTsdf::config() const { return impl_->cfg; }
 std::size_t ReconstructionTsdf::numBlocks() const { return impl_->blocks.size(); }
 
-void ReconstructionTsdf::integrate(const DepthImage& depth, const PinholeCamera& camera, const Transform& T_WC) {
+void ReconstructionTsdf::integrate(const DepthImage& depth, const PinholeCamera& camera,
+                                   const Transform& T_WC_measured) {
   if (depth.width() != camera.width() || depth.height() != camera.height())
     throw InvalidArgument("reconstruction: depth image " + std::to_string(depth.width()) + "x" +
                           std::to_string(depth.height()) + " does not match the camera's " +
                           std::to_string(camera.width()) + "x" + std::to_string(camera.height()));
-  requireRigidTransform(T_WC, "reconstruction: camera pose T_WC");
+  const Transform T_WC = orthonormalisedPose(T_WC_measured, "reconstruction: camera pose T_WC");
   Impl& m = *impl_;
   const double trunc = m.cfg.truncation_m, d_max = camera.dMax(), d_min = camera.dMin();
   // 1. Blocks around the readings: points at -trunc, 0 and +trunc along each sampled ray.

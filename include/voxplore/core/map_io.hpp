@@ -8,8 +8,9 @@
 
 namespace voxplore {
 
-/// Current version of the binary map format written by saveMap().
-constexpr std::uint32_t kMapFormatVersion = 1;
+/// Current version of the binary map format written by saveMap(). 2: the depth pixel policy
+/// (two flags) in place of version 1's no_return_is_far (one); loadMap() reads both.
+constexpr std::uint32_t kMapFormatVersion = 2;
 
 /// Binary map file: magic "VXPLRMAP", format version, geometry and settings, the TSDF value
 /// and weight of every voxel (states and flags are derived on load), then a CRC-32 of all

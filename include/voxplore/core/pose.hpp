@@ -24,6 +24,18 @@ std::string rigidTransformError(const Transform& T, double tol = 1e-6);
 /// Throws InvalidArgument naming `what` unless T is a finite rigid transform.
 void requireRigidTransform(const Transform& T, const char* what, double tol = 1e-6);
 
+/// Largest deviation from orthonormality (max |RᵀR − I|) of a measured pose that is still
+/// taken as a rotation: a pose read from a file with 7 significant digits or built from a
+/// float quaternion is off by about 1e-4. Beyond it the matrix is scaled or sheared, not a
+/// rotation.
+constexpr double kMeasuredPoseTolerance = 1e-3;
+
+/// A measured pose made exactly rigid: a rotation within 1e-6 of orthonormal is kept as it is;
+/// one within `tol` is replaced by the nearest rotation (polar decomposition by SVD, which for
+/// RᵀR − I = ε differs from the exact rotation by O(ε²)); anything else throws InvalidArgument
+/// naming `what` and the figure (rigidTransformError).
+Transform orthonormalisedPose(const Transform& T, const char* what, double tol = kMeasuredPoseTolerance);
+
 /// Rotation of the camera optical frame in the FLU body frame (camera looking along x_B).
 Mat3 R_BC_optical();
 

@@ -44,7 +44,8 @@ class ReconstructionTsdf {
   /// around the readings are allocated, then every voxel of those blocks in front of its
   /// pixel's reading (or up to the truncation behind it) fuses d = reading − z, clipped to the
   /// truncation, with weight 1. No-return and invalid (NaN, negative) pixels add nothing.
-  /// Throws InvalidArgument if the image size differs from the camera's or T_WC is not rigid.
+  /// Throws InvalidArgument if the image size differs from the camera's or T_WC is not rigid
+  /// (a measured rotation within kMeasuredPoseTolerance is re-orthonormalised).
   void integrate(const DepthImage& depth, const PinholeCamera& camera, const Transform& T_WC);
 
   /// Sets voxel ijk (centre (ijk + ½)·voxel_m) as if measured: signed distance in metres and
