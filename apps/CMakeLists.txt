@@ -1,2 +1,3 @@
+add_subdirectory(map)
 add_subdirectory(map_demo)
 add_subdirectory(sim)

@@ -88,6 +88,16 @@ voxplore_add_test(test_observable_volume voxplore::sim_eval voxplore::sim_world)
 voxplore_add_test(test_exploration_run voxplore::sim_sitl voxplore::sim_world voxplore::sim_eval yaml-cpp)
 target_compile_definitions(test_exploration_run PRIVATE VOXPLORE_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes")
 
+if(TARGET voxplore-map)  # the applications may be left out (-DVOXPLORE_BUILD_APPS=OFF)
+  # voxplore-map on sequences the test renders and writes in the TUM and 7-Scenes layouts.
+  find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+  voxplore_add_test(test_map_tool voxplore::map_tool voxplore::sim_world ${OpenCV_LIBS} yaml-cpp)
+  target_include_directories(test_map_tool SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(test_map_tool PRIVATE VOXPLORE_MAP_BIN="$<TARGET_FILE:voxplore-map>"
+                                                   VOXPLORE_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
+  add_dependencies(test_map_tool voxplore-map)
+endif()
+
 if(TARGET voxplore-sim)  # the applications may be left out (-DVOXPLORE_BUILD_APPS=OFF)
 # voxplore-sim command line: bad input exits non-zero saying what is wrong and what is allowed;
 # a short run writes every output, the plot included.

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "output_schema.hpp"
 #include "sim/eval/run_outputs.hpp"
 #include "voxplore/sysid/attitude_sysid.hpp"
 #include "voxplore/core/occupancy_map.hpp"
@@ -22,66 +23,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Field {
-  std::string name;
-  std::string when;
-};
+using voxplore::testing::csvHeader;
+using voxplore::testing::Field;
+using voxplore::testing::jsonKeys;
 
-/// The tables of docs/outputs.md: file name → its keys or columns with their condition.
 std::map<std::string, std::vector<Field>> schema() {
-  std::ifstream f(std::string(VOXPLORE_DOCS_DIR) + "/outputs.md");
-  EXPECT_TRUE(f) << "docs/outputs.md not found";
-  std::map<std::string, std::vector<Field>> out;
-  std::string line, file;
-  while (std::getline(f, line)) {
-    if (line.rfind("## ", 0) == 0) {
-      file = line.substr(3);
-      continue;
-    }
-    // | `name` | when | unit | definition |
-    if (file.empty() || line.rfind("| `", 0) != 0) continue;
-    const std::size_t end = line.find('`', 3);
-    const std::size_t bar = line.find('|', end);
-    const std::size_t bar2 = line.find('|', bar + 1);
-    std::string when = line.substr(bar + 1, bar2 - bar - 1);
-    when.erase(0, when.find_first_not_of(' '));
-    when.erase(when.find_last_not_of(' ') + 1);
-    out[file].push_back({line.substr(3, end - 3), when});
-  }
+  auto out = voxplore::testing::outputSchema(VOXPLORE_DOCS_DIR);
+  EXPECT_FALSE(out.empty()) << "docs/outputs.md not found or holds no table";
   return out;
 }
 
 std::vector<std::string> expected(const std::vector<Field>& fields, const std::vector<std::string>& conditions) {
-  std::vector<std::string> names;
-  for (const Field& f : fields)
-    for (const std::string& c : conditions)
-      if (f.when == c) names.push_back(f.name);
-  return names;
-}
-
-/// Keys in file order, nested maps as parent.child.
-void flatten(const YAML::Node& n, const std::string& prefix, std::vector<std::string>* keys) {
-  for (const auto& kv : n) {
-    const std::string k = prefix + kv.first.as<std::string>();
-    if (kv.second.IsMap()) flatten(kv.second, k + ".", keys);
-    else keys->push_back(k);
-  }
-}
-
-std::vector<std::string> jsonKeys(const fs::path& p) {
-  std::vector<std::string> keys;
-  flatten(YAML::LoadFile(p.string()), "", &keys);
-  return keys;
-}
-
-std::vector<std::string> csvHeader(const fs::path& p) {
-  std::ifstream f(p);
-  std::string line, col;
-  std::getline(f, line);
-  std::vector<std::string> cols;
-  std::stringstream ss(line);
-  while (std::getline(ss, col, ',')) cols.push_back(col);
-  return cols;
+  return voxplore::testing::expectedFields(fields, conditions);
 }
 
 ExplorationRunResult result(bool deterministic, bool collided, bool scored) {
