@@ -31,3 +31,11 @@ voxplore_set_warnings(bench_global_search)
 add_executable(bench_nmpc bench_nmpc.cpp)
 target_link_libraries(bench_nmpc PRIVATE voxplore::control voxplore::planning voxplore::sim_vehicle voxplore::sysid)
 voxplore_set_warnings(bench_nmpc)
+
+if(TARGET voxplore_map_tool)  # with the applications
+  find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+  add_executable(bench_real_camera bench_real_camera.cpp)
+  target_link_libraries(bench_real_camera PRIVATE voxplore::map_tool voxplore::sim_world ${OpenCV_LIBS})
+  target_include_directories(bench_real_camera SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  voxplore_set_warnings(bench_real_camera)
+endif()
