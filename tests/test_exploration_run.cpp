@@ -12,6 +12,7 @@
 
 #include "sim/world/box_world.hpp"
 #include "sim/world/scene.hpp"
+#include "sim/world/triangle_grid.hpp"
 #include "sim/sitl/exploration_run.hpp"
 #include "sim/eval/ground_truth.hpp"
 #include "voxplore/core/error.hpp"
@@ -256,6 +257,41 @@ TEST(ExplorationRun, TheNmpcFliesTheRoomThroughTheAttitudeLoop) {
   EXPECT_EQ(r.controller_fallbacks, 0u);
 }
 
+TEST(ExplorationRun, ACameraMountedForwardAndTiltedDownStillExploresTheRoom) {
+  // A real drone's mount: 10 cm forward and 3 cm up of the centre of mass, pitched 0.2 rad
+  // down. The camera renders and maps from T_WB · T_BC; the view gain casts from the mount's
+  // height along its tilt.
+  const Room room = smallRoom();
+  const ObservableVolume obs = computeObservableVolume(room.scene, room.mesh, room.scene.resolution_m);
+  ExplorationRunConfig cfg = deterministicConfig(1);
+  cfg.reconstruction = false;
+  cfg.time_budget_s = 120.0;  // the room's 60 s is tight for the default mount (complete at 54 s)
+  cfg.camera_mount_m = Vec3(0.1, 0.0, 0.03);
+  cfg.camera_tilt_rad = 0.2;
+  ExplorationRun run(room.scene, room.mesh, cfg, obs, nullptr);
+  const ExplorationRunResult& r = run.run();
+  std::printf("small room, camera 0.1 m forward and tilted 0.2 rad down: coverage %.4f in %.1f s (%s)\n", r.coverage,
+              r.sim_duration_s, r.end_reason.c_str());
+  EXPECT_EQ(r.collisions, 0u);
+  EXPECT_EQ(r.end_reason, "exploration complete");
+  EXPECT_GE(r.coverage, 0.99);
+  // Occupied voxels lie on the room's surfaces (under 1 % off by more than two voxels, the
+  // noise's share: 0.5 % with the default mount): the mount is applied where the frames are
+  // rendered and where they are integrated alike (a 0.2 rad mismatch would put a wall 2 m
+  // away 0.4 m off).
+  const OccupancyMap& map = run.map();
+  const TriangleGrid surfaces(room.mesh, 0.25);
+  std::size_t occupied = 0, off = 0;
+  for (std::size_t i = 0; i < map.numVoxels(); ++i)
+    if (map.voxel(i).state == VoxelState::kOccupied) {
+      ++occupied;
+      const Vec3 c = map.voxelCenter_W(map.indexOf(i));
+      off += !(surfaces.nearest(c, 1.0).distance <= 2.0 * map.resolution());
+    }
+  EXPECT_GT(occupied, 1000u);
+  EXPECT_LT(off, occupied / 100) << off << " of " << occupied << " occupied voxels lie off the surfaces";
+}
+
 TEST(ExplorationRun, TheNmpcExploresTheMazeWithoutCollision) {
   // The NMPC issue's closed loop: the whole MAZE (the thesis' first scene, 1860 s budget),
   // the NMPC's roll, pitch, yaw rate and thrust flown through the simulated attitude loop,
@@ -351,6 +387,9 @@ TEST(ExplorationRunConfig, YamlOverridesAndErrorsNameFileLineAndKey) {
   EXPECT_EQ(r.reconstruction_tsdf.truncation_m, 0.08);
   EXPECT_EQ(r.ground_truth_min_z_m, 0.4);
   EXPECT_EQ(r.ground_truth_max_z_m, 2.0);
+  const ExplorationRunConfig m = loadRunConfig(write("mount.yaml", "camera_mount_m: [0.1, -0.02, 0.03]\ncamera_tilt_rad: 0.25\n"));
+  EXPECT_EQ(m.camera_mount_m, Vec3(0.1, -0.02, 0.03));
+  EXPECT_EQ(m.camera_tilt_rad, 0.25);
   {
     // A settings file is read only up to 1 MiB: a larger one is refused before it is read.
     const std::string big = write("big.yaml", "seed: 1\n");
@@ -391,6 +430,11 @@ TEST(ExplorationRunConfig, YamlOverridesAndErrorsNameFileLineAndKey) {
             std::string::npos);
   EXPECT_NE(message("reconstruction_voxel_m: 0.2\n").find("truncation_m"), std::string::npos);
   EXPECT_NE(message("render_threads: 0\n").find("render_threads"), std::string::npos);
+  EXPECT_NE(message("camera_mount_m: [0.1, 0]\n").find("bad.yaml:1: camera_mount_m must be [x, y, z] in metres"),
+            std::string::npos);
+  EXPECT_NE(message("camera_mount_m: [0.1, 0, x]\n").find("camera_mount_m must be [x, y, z]"), std::string::npos);
+  EXPECT_NE(message("camera_mount_m: [3, 0, 0]\n").find("camera_mount_m[x] = 3 is out of range"), std::string::npos);
+  EXPECT_NE(message("camera_tilt_rad: 2\n").find("camera_tilt_rad = 2 is out of range"), std::string::npos);
   fs::remove_all(dir);
 }
 

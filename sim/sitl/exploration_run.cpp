@@ -75,7 +75,7 @@ struct ExplorationRun::Impl {
         scene_mesh(mesh),
         recon(reconConfig(c)),
         observable_m3(obs.total_m3),
-        camera(s.cameraConfig()),
+        camera(cameraOf(s, c)),
         mapper(mapperConfigOf(s, c), camera),
         depth_camera(mesh, camera, c.render_threads),
         depth_noise(depthNoiseConfig(c, camera), subSeed(c.seed, 1)),
@@ -139,6 +139,14 @@ struct ExplorationRun::Impl {
     m.edf_period_s = c.edf_period_s;
     return m;
   }
+  // The scene's camera on the run's mount.
+  static CameraConfig cameraOf(const Scene& s, const ExplorationRunConfig& c) {
+    CameraConfig cam = s.cameraConfig();
+    if (c.camera_tilt_rad != 0.0)  // FLU: a positive pitch lowers the nose
+      cam.T_BC.linear() = Eigen::AngleAxisd(c.camera_tilt_rad, Vec3::UnitY()).toRotationMatrix() * R_BC_optical();
+    cam.T_BC.translation() = c.camera_mount_m;
+    return cam;
+  }
   static DepthNoiseConfig depthNoiseConfig(const ExplorationRunConfig& c, const PinholeCamera& cam) {
     DepthNoiseConfig n;
     n.enabled = c.depth_noise;
@@ -175,7 +183,7 @@ struct ExplorationRun::Impl {
     m.planning_margin_voxels = c.planning_margin_voxels;
     m.tracking_margin_m = c.tracking_margin_m;
     m.max_failed_iterations = c.max_failed_iterations;
-    m.camera = s.cameraConfig();
+    m.camera = cameraOf(s, c);
     m.seed = c.seed;
     m.planner_budget.time_s = c.planner_time_budget_s;
     // Deterministic mode: planners stop on counts, never on the clock.

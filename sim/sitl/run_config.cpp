@@ -48,6 +48,9 @@ void ExplorationRunConfig::validate() const {
   requireInRange("run_config", "reconstruction_rate_hz", reconstruction_rate_hz, 0.1, depth_rate_hz);
   requireInRange("run_config", "recall_period_s", recall_period_s, 0.1, 1e6);
   reconstruction_tsdf.validate();
+  for (int a = 0; a < 3; ++a)
+    requireInRange("run_config", std::string("camera_mount_m[") + "xyz"[a] + "]", camera_mount_m[a], -1.0, 1.0, "m");
+  requireInOpenRange("run_config", "camera_tilt_rad", camera_tilt_rad, -1.5, 1.5, "rad");
   if (std::isnan(ground_truth_min_z_m) || std::isnan(ground_truth_max_z_m) ||
       !(ground_truth_min_z_m < ground_truth_max_z_m))
     throw InvalidArgument("run config: ground_truth_min_z_m = " + std::to_string(ground_truth_min_z_m) +
@@ -134,7 +137,18 @@ ExplorationRunConfig parseRunConfigText(const std::string& text, const std::stri
     else if (key == "reconstruction_truncation_m") as(&c.reconstruction_tsdf.truncation_m, "a number (metres)");
     else if (key == "ground_truth_min_z_m") as(&c.ground_truth_min_z_m, "a number (metres)");
     else if (key == "ground_truth_max_z_m") as(&c.ground_truth_max_z_m, "a number (metres)");
-    else if (key == "controller_params") {
+    else if (key == "camera_tilt_rad") as(&c.camera_tilt_rad, "a number (radians)");
+    else if (key == "camera_mount_m") {
+      if (!v.IsSequence() || v.size() != 3) throw FormatError(where(v) + ": camera_mount_m must be [x, y, z] in metres");
+      for (std::size_t a = 0; a < 3; ++a) {
+        try {
+          if (!v[a].IsScalar()) throw YAML::Exception(v[a].Mark(), "not a scalar");
+          c.camera_mount_m[static_cast<int>(a)] = v[a].as<double>();
+        } catch (const YAML::Exception&) {
+          throw FormatError(where(v[a]) + ": camera_mount_m must be [x, y, z] in metres");
+        }
+      }
+    } else if (key == "controller_params") {
       if (!v.IsMap()) throw FormatError(where(v) + ": controller_params must be a map of controller settings");
       for (const auto& p : v) {
         if (!p.first.IsScalar())
@@ -159,7 +173,7 @@ ExplorationRunConfig parseRunConfigText(const std::string& text, const std::stri
                         "depth_rate_hz, edf_period_s, volume_period_s, depth_noise, odometry_noise, "
                         "control_on_odometry, planning_margin_voxels, tracking_margin_m, edf_clip_m, planner_time_budget_s, render_threads, "
                         "max_failed_iterations, reconstruction, reconstruction_rate_hz, recall_period_s, reconstruction_voxel_m, "
-                        "reconstruction_truncation_m, ground_truth_min_z_m, ground_truth_max_z_m");
+                        "reconstruction_truncation_m, ground_truth_min_z_m, ground_truth_max_z_m, camera_mount_m, camera_tilt_rad");
     }
   }
   try {

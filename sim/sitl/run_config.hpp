@@ -63,6 +63,11 @@ struct ExplorationRunConfig {
   /// what is seen from the band a drone flies in. Default: every reachable height.
   double ground_truth_min_z_m = -std::numeric_limits<double>::infinity();
   double ground_truth_max_z_m = std::numeric_limits<double>::infinity();
+  /// The camera's mount (CameraConfig::T_BC): its optical centre in the body frame (FLU,
+  /// metres; a real drone's sits about 0.1 m forward) and its optical axis pitched down by
+  /// camera_tilt_rad. Default: at the centre of mass, looking along x_B (the thesis').
+  Vec3 camera_mount_m = Vec3::Zero();
+  double camera_tilt_rad = 0.0;
 
   /// Throws InvalidArgument naming the field, its value and the allowed range.
   void validate() const;

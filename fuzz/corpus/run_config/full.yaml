@@ -23,3 +23,5 @@ reconstruction: true
 reconstruction_rate_hz: 5
 recall_period_s: 10
 planner_params: {reachable_goals: false, rrt_reach_m: 10, threads: 2}
+camera_mount_m: [0.1, 0.0, 0.03]
+camera_tilt_rad: 0.2
