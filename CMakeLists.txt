@@ -28,11 +28,11 @@ add_subdirectory(src/control)
 add_subdirectory(src/mission)
 add_subdirectory(src/sysid)
 add_subdirectory(sim)
-add_subdirectory(fuzz)
 
 if(VOXPLORE_BUILD_APPS)
   add_subdirectory(apps)
 endif()
+add_subdirectory(fuzz)  # after apps: the dataset readers' harness needs apps/map
 if(VOXPLORE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

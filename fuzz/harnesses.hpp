@@ -27,6 +27,11 @@ int fuzzRunConfig(const std::uint8_t* data, std::size_t size);  ///< sim/sitl/ru
 int fuzzMap(const std::uint8_t* data, std::size_t size);        ///< core/map_io loadMap
 int fuzzCaches(const std::uint8_t* data, std::size_t size);     ///< cache envelope and both payload parsers
 int fuzzAttitudeLog(const std::uint8_t* data, std::size_t size);  ///< sysid/attitude_sysid parseAttitudeLog
+#ifdef VOXPLORE_FUZZ_DATASET
+/// apps/map: the first byte picks the reader (mod 3): a TUM trajectory (then poses at stamps
+/// around it), a 7-Scenes pose file (then made rigid), a voxplore-map config (then validated).
+int fuzzDataset(const std::uint8_t* data, std::size_t size);
+#endif
 
 /// Every harness, in the order above.
 const std::vector<HarnessInfo>& harnesses();

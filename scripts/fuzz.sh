@@ -2,7 +2,7 @@
 # Fuzzes every file reader with libFuzzer (fuzz/harnesses.hpp) for SECONDS each (default 60),
 # under AddressSanitizer + UndefinedBehaviorSanitizer, and prints the executions per harness.
 #
-#   scripts/fuzz.sh [SECONDS] [HARNESS...]     harnesses: obj scene run_config map caches attitude_log
+#   scripts/fuzz.sh [SECONDS] [HARNESS...]     harnesses: obj scene run_config map caches attitude_log dataset
 #   scripts/fuzz.sh --runs=N [HARNESS...]      N executions each instead (e.g. --runs=1000000)
 #
 # Builds with clang into ./build-fuzz. Each harness starts from its seed corpus
@@ -23,7 +23,7 @@ if [[ "$seconds" == --runs=* ]]; then
   what="$runs executions per harness"
   seconds=0
 fi
-all=(obj scene run_config map caches attitude_log)
+all=(obj scene run_config map caches attitude_log dataset)
 harnesses=("$@")
 [ "${#harnesses[@]}" -eq 0 ] && harnesses=("${all[@]}")
 case "$seconds" in ''|*[!0-9]*) echo "fuzz.sh: SECONDS must be a whole number, got '$seconds'" >&2; exit 2 ;; esac
@@ -35,7 +35,7 @@ bash scripts/install-deps.sh fuzz
 flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -O2"
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-  -DVOXPLORE_FUZZ=ON -DVOXPLORE_BUILD_TESTS=OFF -DVOXPLORE_BUILD_BENCH=OFF -DVOXPLORE_BUILD_APPS=OFF >/dev/null
+  -DVOXPLORE_FUZZ=ON -DVOXPLORE_BUILD_TESTS=OFF -DVOXPLORE_BUILD_BENCH=OFF -DVOXPLORE_BUILD_APPS=ON >/dev/null
 targets=()
 for h in "${harnesses[@]}"; do targets+=("fuzz_$h"); done
 cmake --build build-fuzz -j "$(nproc)" --target "${targets[@]}"
