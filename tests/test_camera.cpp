@@ -18,6 +18,9 @@ TEST(Camera, FlyboPresetFollowsEquation31) {
   EXPECT_EQ(cam.width(), 600);
   EXPECT_EQ(cam.height(), 450);  // 600 · tan(36.87°) / tan(45°)
   EXPECT_NEAR(cam.fx(), 300.0, 1e-9);  // 600 / (2 tan 45°)
+  // Bit for bit the arithmetic of eq. 3.1 (what every FLYBO run was computed with).
+  const double r_v = 600.0 / (std::tan(0.5 * 90.0 * kPi / 180.0) / std::tan(0.5 * 73.74 * kPi / 180.0));
+  EXPECT_EQ(cam.fx(), r_v / (2.0 * std::tan(0.5 * 73.74 * kPi / 180.0)));
   EXPECT_EQ(cam.fy(), cam.fx());
   EXPECT_DOUBLE_EQ(cam.cx(), 300.0);
   EXPECT_DOUBLE_EQ(cam.cy(), 225.0);

@@ -217,6 +217,10 @@ PinholeCamera::PinholeCamera(const CameraConfig& config) : config_(config) {
 }
 
 Vec2 PinholeCamera::undistortedRay(double u_px, double v_px) const {
+  // A pixel centre: its ray from the table (the same Newton solution, computed once).
+  if (u_px == std::floor(u_px) && v_px == std::floor(v_px) && u_px >= 0.0 && u_px < config_.width_px && v_px >= 0.0 &&
+      v_px < config_.height_px)
+    return pixelRay(static_cast<int>(u_px), static_cast<int>(v_px));
   const Vec2 x_d((u_px - config_.cx_px) / config_.fx_px, (v_px - config_.cy_px) / config_.fy_px);
   Vec2 x_n;
   if (config_.distortion.undistort(x_d, &x_n)) return x_n;
