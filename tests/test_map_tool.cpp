@@ -103,6 +103,7 @@ Sequence writeTum(const fs::path& dir, const PinholeCamera& cam) {
     depth << stamp << ' ' << file << '\n';
     const Transform T = truePose(k);
     const Eigen::Quaterniond q(T.linear());
+    if (k == 3) gt << stamp << " 1.0 2.0 oops\n";  // a damaged line: left out, counted
     if (k != s.no_pose)
       gt << stamp << ' ' << fmt17(T.translation().x()) << ' ' << fmt17(T.translation().y()) << ' '
          << fmt17(T.translation().z()) << ' ' << fmt17(q.x()) << ' ' << fmt17(q.y()) << ' ' << fmt17(q.z()) << ' '
@@ -253,6 +254,7 @@ TEST(MapTool, ATumSequenceIsMappedExactlyLikeItsFramesInProcessAndItsDamageCount
               r.frames.integrated, r.occupied_voxels, r.mapping_ms_median, r.mesh_triangles);
   expectMatchesReference(s, c, r);
   EXPECT_EQ(r.frames.unreadable, 1u);
+  EXPECT_EQ(r.frames.trajectory_lines_skipped, 1u);
   for (const char* f : {"map.vxm", "occupied.ply", "reconstruction.ply", "frames.csv", "summary.json"})
     EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
 }
@@ -363,6 +365,13 @@ TEST(MapTool, MalformedTrajectoriesPosesAndConfigsAreRefusedWithTheLine) {
   EXPECT_NE(error([] { parseTumTrajectory("2 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n", "gt.txt"); })
                 .find("line 2: timestamp 1 does not follow"),
             std::string::npos);
+  // Given a list, damaged lines are left out and described instead.
+  std::vector<std::string> skipped;
+  const auto kept = parseTumTrajectory("1 0 0 0 0 0 0 1\n2 0 0\n1.5 0 0 0 0 0 0 1\n3 0 0 0 0 0 0 1\n", "gt.txt", &skipped);
+  ASSERT_EQ(kept.size(), 3u);
+  EXPECT_EQ(kept[2].t_s, 3.0);
+  ASSERT_EQ(skipped.size(), 1u);
+  EXPECT_NE(skipped[0].find("line 2: expected 8 fields"), std::string::npos);
   EXPECT_NE(error([] { parseSevenScenesPose("1 0 0 0\n0 1 0 0\n0 0 1 0\n", "p.txt"); }).find("12 numbers"),
             std::string::npos);
   EXPECT_NE(error([] { parseSevenScenesPose("1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 x", "p.txt"); }).find("'x'"),

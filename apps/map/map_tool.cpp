@@ -286,10 +286,15 @@ MapToolResult runMapTool(const MapToolConfig& cfg, std::FILE* progress) {
   const PinholeCamera camera(cfg.camera);
 
   // 1. The frames and their poses (cheap: no image is read yet).
+  std::vector<std::string> bad_lines;
   std::vector<DatasetFrame> frames = cfg.layout == DatasetLayout::kTum
-                                         ? listTumFrames(cfg.dataset_dir, cfg.association)
+                                         ? listTumFrames(cfg.dataset_dir, cfg.association, &bad_lines)
                                          : listSevenScenesFrames(cfg.dataset_dir);
   MapToolResult res;
+  res.frames.trajectory_lines_skipped = bad_lines.size();
+  if (progress != nullptr)
+    for (std::size_t i = 0; i < std::min<std::size_t>(bad_lines.size(), 5); ++i)
+      std::fprintf(progress, "voxplore-map: skipped %s\n", bad_lines[i].c_str());
   res.frames.listed = frames.size();
   std::vector<DatasetFrame> selected;
   for (std::size_t i = 0; i < frames.size(); i += static_cast<std::size_t>(cfg.frame_step)) {
@@ -447,6 +452,7 @@ MapToolResult runMapTool(const MapToolConfig& cfg, std::FILE* progress) {
      << "  \"frames_wrong_size\": " << fc.wrong_size << ",\n"
      << "  \"frames_no_pose\": " << fc.no_pose << ",\n"
      << "  \"frames_non_rigid_pose\": " << fc.non_rigid_pose << ",\n"
+     << "  \"trajectory_lines_skipped\": " << fc.trajectory_lines_skipped << ",\n"
      << "  \"pixels_valid\": " << res.pixels_valid << ",\n"
      << "  \"pixels_invalid\": " << res.pixels_invalid << ",\n"
      << "  \"pixels_no_return\": " << res.pixels_no_return << ",\n"

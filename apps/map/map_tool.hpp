@@ -53,6 +53,7 @@ struct FrameCounts {
   std::size_t wrong_size = 0;   ///< another size than the camera's
   std::size_t no_pose = 0;      ///< no pose for its stamp, or a malformed pose file
   std::size_t non_rigid_pose = 0;  ///< a pose that is not a rotation within 1e-3
+  std::size_t trajectory_lines_skipped = 0;  ///< TUM: damaged groundtruth.txt lines left out
 };
 
 struct MapToolResult {

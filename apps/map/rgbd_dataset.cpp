@@ -63,7 +63,8 @@ std::uint32_t bigEndian32(const unsigned char* b) {
 
 const char* layoutName(DatasetLayout layout) { return layout == DatasetLayout::kTum ? "tum" : "7scenes"; }
 
-std::vector<StampedPose> parseTumTrajectory(const std::string& text, const std::string& name) {
+std::vector<StampedPose> parseTumTrajectory(const std::string& text, const std::string& name,
+                                            std::vector<std::string>* skipped) {
   std::vector<StampedPose> out;
   std::istringstream is(text);
   std::string line;
@@ -72,21 +73,28 @@ std::vector<StampedPose> parseTumTrajectory(const std::string& text, const std::
     ++n;
     const std::vector<std::string> f = fieldsOf(line);
     if (f.empty()) continue;
-    if (f.size() != 8)
-      badLine(name, n, "expected 8 fields (timestamp tx ty tz qx qy qz qw), found " + std::to_string(f.size()));
-    double v[8];
-    for (int i = 0; i < 8; ++i)
-      if (!parseNumber(f[i], &v[i])) badLine(name, n, "field " + std::to_string(i + 1) + " '" + f[i] + "' is not a finite number");
-    StampedPose s;
-    s.t_s = v[0];
-    s.p_W = Vec3(v[1], v[2], v[3]);
-    const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);  // the file writes qx qy qz qw
-    if (!(q.norm() > 0.5 && q.norm() < 1.5))
-      badLine(name, n, "the quaternion's norm is " + std::to_string(q.norm()) + ", not about 1");
-    s.q_WC = q.normalized();
-    if (!out.empty() && !(s.t_s > out.back().t_s))
-      badLine(name, n, "timestamp " + f[0] + " does not follow the previous one");
-    out.push_back(s);
+    try {
+      if (f.size() != 8)
+        badLine(name, n, "expected 8 fields (timestamp tx ty tz qx qy qz qw), found " + std::to_string(f.size()));
+      double v[8];
+      for (int i = 0; i < 8; ++i)
+        if (!parseNumber(f[i], &v[i]))
+          badLine(name, n, "field " + std::to_string(i + 1) + " '" + f[i] + "' is not a finite number");
+      StampedPose s;
+      s.t_s = v[0];
+      s.p_W = Vec3(v[1], v[2], v[3]);
+      const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);  // the file writes qx qy qz qw
+      if (!(q.norm() > 0.5 && q.norm() < 1.5))
+        badLine(name, n, "the quaternion's norm is " + std::to_string(q.norm()) + ", not about 1");
+      s.q_WC = q.normalized();
+      if (!out.empty() && !(s.t_s > out.back().t_s))
+        badLine(name, n, "timestamp " + f[0] + " does not follow the previous one");
+      out.push_back(s);
+    } catch (const FormatError& e) {
+      if (skipped == nullptr) throw;
+      if (skipped->size() < 1000) skipped->push_back(e.what());  // a bound on what is kept
+      else if (skipped->size() == 1000) skipped->push_back("... and more");
+    }
   }
   return out;
 }
@@ -148,11 +156,14 @@ Transform parseSevenScenesPose(const std::string& text, const std::string& name)
   return T;
 }
 
-std::vector<DatasetFrame> listTumFrames(const std::string& dir, const TumAssociation& assoc) {
+std::vector<DatasetFrame> listTumFrames(const std::string& dir, const TumAssociation& assoc,
+                                        std::vector<std::string>* skipped_lines) {
   const fs::path root(dir);
   const std::string depth_list = readText(root / "depth.txt", "TUM depth list");
+  std::vector<std::string> skipped;
   const std::vector<StampedPose> traj = parseTumTrajectory(readText(root / "groundtruth.txt", "TUM trajectory"),
-                                                           (root / "groundtruth.txt").string());
+                                                           (root / "groundtruth.txt").string(), &skipped);
+  if (skipped_lines) *skipped_lines = skipped;
   std::vector<DatasetFrame> frames;
   std::istringstream is(depth_list);
   std::string line;

@@ -44,10 +44,13 @@ struct TumAssociation {
   double max_gap_s = 0.1;  ///< ten missed motion-capture samples
 };
 
-/// Parses a TUM trajectory ("timestamp tx ty tz qx qy qz qw" per line, '#' comments). Throws
-/// FormatError naming the line for a malformed one (field count, not a number, a zero
-/// quaternion) or stamps out of order. `name` is used in the messages.
-std::vector<StampedPose> parseTumTrajectory(const std::string& text, const std::string& name);
+/// Parses a TUM trajectory ("timestamp tx ty tz qx qy qz qw" per line, '#' comments). A
+/// malformed line (field count, not a number, a quaternion far from unit norm) or a stamp out
+/// of order throws FormatError naming the line; with `skipped` given, such a line is left out
+/// and its message appended there instead (a recording's damaged line costs only the frames
+/// that needed it). `name` is used in the messages.
+std::vector<StampedPose> parseTumTrajectory(const std::string& text, const std::string& name,
+                                            std::vector<std::string>* skipped = nullptr);
 
 /// The pose at stamp t (see TumAssociation); false with the reason when there is none.
 bool poseAt(const std::vector<StampedPose>& trajectory, double t_s, const TumAssociation& assoc, Transform* T_WC,
@@ -58,8 +61,10 @@ bool poseAt(const std::vector<StampedPose>& trajectory, double t_s, const TumAss
 Transform parseSevenScenesPose(const std::string& text, const std::string& name);
 
 /// The frames of a TUM sequence folder (depth.txt, groundtruth.txt), in depth.txt's order.
-/// Throws FormatError / Error when either list is missing or malformed as a whole.
-std::vector<DatasetFrame> listTumFrames(const std::string& dir, const TumAssociation& assoc);
+/// Damaged trajectory lines are skipped and described in `skipped_lines`. Throws Error when
+/// either file is missing or too large.
+std::vector<DatasetFrame> listTumFrames(const std::string& dir, const TumAssociation& assoc,
+                                        std::vector<std::string>* skipped_lines = nullptr);
 /// The frames of a 7-Scenes sequence folder: every frame number that has a depth image or a
 /// pose file, in order. Throws Error when the folder holds neither.
 std::vector<DatasetFrame> listSevenScenesFrames(const std::string& dir);
