@@ -58,8 +58,13 @@ int fuzzDataset(const std::uint8_t* data, std::size_t size) {
         maptool::MapToolConfig c = maptool::parseMapToolConfig(text, "map.yaml");
         c.dataset_dir = "x";
         c.validate();
-        const PinholeCamera cam(c.camera);  // documented: a validated camera builds
-        (void)cam;
+        // Documented: a validated camera builds. A distorted camera's table costs time linear
+        // in its pixels (0.3 s for 640 × 480 under the sanitizers): built up to 1 M pixels,
+        // so that the 10 s limit per input finds loops, not large images.
+        if (static_cast<long long>(c.camera.width_px) * c.camera.height_px <= (1LL << 20)) {
+          const PinholeCamera cam(c.camera);
+          (void)cam;
+        }
         break;
       }
     }

@@ -38,6 +38,15 @@ Vec2 undistortOrThrow(const CameraConfig& c, double u, double v, const char* whe
   return x_n;
 }
 
+// The same from a neighbouring pixel's solution (a few Newton steps instead of many), and
+// from x_d should that fail.
+Vec2 undistortNear(const CameraConfig& c, double u, double v, const Vec2& start) {
+  const Vec2 x_d((u - c.cx_px) / c.fx_px, (v - c.cy_px) / c.fy_px);
+  Vec2 x_n;
+  if (c.distortion.undistort(x_d, &x_n, start)) return x_n;
+  return undistortOrThrow(c, u, v, "pixel");
+}
+
 struct RayBounds {
   double x_min, x_max, y_min, y_max;
 };
@@ -80,8 +89,8 @@ Vec2 BrownConrady::distort(const Vec2& x_n) const {
               y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y);
 }
 
-bool BrownConrady::undistort(const Vec2& x_d, Vec2* x_n) const {
-  Vec2 x = x_d;
+bool BrownConrady::undistort(const Vec2& x_d, Vec2* x_n, const Vec2& start) const {
+  Vec2 x = start;
   for (int it = 0; it < 30; ++it) {
     const double px = x.x(), py = x.y();
     const double r2 = px * px + py * py;
@@ -199,10 +208,15 @@ PinholeCamera::PinholeCamera(const CameraConfig& config) : config_(config) {
   // Undistortion table: every pixel's ray, by Newton's method from its distorted coordinates.
   const int W = config_.width_px, H = config_.height_px;
   rays_.resize(2 * static_cast<std::size_t>(W) * H);
+  Vec2 row_start = undistortOrThrow(config_, 0, 0, "pixel");
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
-      const Vec2 x_n = undistortOrThrow(config_, u, v, "pixel");
+      // Started from the left neighbour (the row's first pixel from the one above): the
+      // solution moves little from pixel to pixel, so Newton takes two or three steps.
       const std::size_t i = 2 * (static_cast<std::size_t>(v) * W + u);
+      const Vec2 start = u > 0 ? Vec2(rays_[i - 2], rays_[i - 1]) : row_start;
+      const Vec2 x_n = undistortNear(config_, u, v, start);
+      if (u == 0) row_start = x_n;
       rays_[i] = x_n.x();
       rays_[i + 1] = x_n.y();
     }

@@ -25,9 +25,11 @@ struct BrownConrady {
   bool isZero() const { return k1 == 0.0 && k2 == 0.0 && p1 == 0.0 && p2 == 0.0 && k3 == 0.0; }
   /// The distorted normalised point of an undistorted one.
   Vec2 distort(const Vec2& x_n) const;
-  /// The undistorted normalised point whose distortion is x_d (Newton's method from x_d).
-  /// Returns false if it does not converge to 1e-12 within 30 steps.
-  bool undistort(const Vec2& x_d, Vec2* x_n) const;
+  /// The undistorted normalised point whose distortion is x_d (Newton's method from x_d, or
+  /// from `start`, e.g. a neighbouring pixel's solution). Returns false if it does not
+  /// converge to 1e-12 within 30 steps.
+  bool undistort(const Vec2& x_d, Vec2* x_n) const { return undistort(x_d, x_n, x_d); }
+  bool undistort(const Vec2& x_d, Vec2* x_n, const Vec2& start) const;
 };
 
 /// Settings of a depth camera. Pixel (u, v) with integer u in [0, width) is the sample at
