@@ -222,15 +222,17 @@ VOXPLORE_ROW_LOOP void projectRowDistorted(int i0, int n, float ax, float ay, fl
     const float fi = static_cast<float>(i0 + m);
     const float z = az + fi * sz;
     const float inv_z = 1.0f / std::max(z, min_z);
-    const float x = (ax + fi * sx) * inv_z, y = (ay + fi * sy) * inv_z;
+    const float xr = (ax + fi * sx) * inv_z, yr = (ay + fi * sy) * inv_z;
+    // Far off the axis the polynomial can turn back into the image: a point outside the box
+    // that bounds the image's rays (x min, x max, y min, y max) is outside it and dropped
+    // (and the polynomial is evaluated on the axis instead, where it stays finite).
+    const int inside_rays = static_cast<int>(xr >= ray_box[0]) & static_cast<int>(xr <= ray_box[1]) &
+                            static_cast<int>(yr >= ray_box[2]) & static_cast<int>(yr <= ray_box[3]);
+    const float x = inside_rays ? xr : 0.0f, y = inside_rays ? yr : 0.0f;
     const float r2 = x * x + y * y;
     const float radial = 1.0f + r2 * (k1 + r2 * (k2 + r2 * k3));
     const float xd = x * radial + 2.0f * p1 * x * y + p2 * (r2 + 2.0f * x * x);
     const float yd = y * radial + p1 * (r2 + 2.0f * y * y) + 2.0f * p2 * x * y;
-    // Far off the axis the polynomial can turn back into the image: a point outside the box
-    // that bounds the image's rays (x min, x max, y min, y max) is outside it and dropped.
-    const int inside_rays = static_cast<int>(x >= ray_box[0]) & static_cast<int>(x <= ray_box[1]) &
-                            static_cast<int>(y >= ray_box[2]) & static_cast<int>(y <= ray_box[3]);
     const int u = floorToInt(std::min(std::max(fx * xd + cx + 0.5f, -1.0f), static_cast<float>(W) + 1.0f));
     const int v = floorToInt(std::min(std::max(fy * yd + cy + 0.5f, -1.0f), static_cast<float>(H) + 1.0f));
     const int ok = static_cast<int>(z > min_z) & static_cast<int>(z <= far_m) & inside_rays &
