@@ -59,9 +59,10 @@ int fuzzDataset(const std::uint8_t* data, std::size_t size) {
         c.dataset_dir = "x";
         c.validate();
         // Documented: a validated camera builds. A distorted camera's table costs time linear
-        // in its pixels (0.3 s for 640 × 480 under the sanitizers): built up to 1 M pixels,
-        // so that the 10 s limit per input finds loops, not large images.
-        if (static_cast<long long>(c.camera.width_px) * c.camera.height_px <= (1LL << 20)) {
+        // in its pixels (up to 3 s for 640 × 480 under the sanitizers with a lens far from a
+        // real one): built up to 128 K pixels, so that the 10 s limit per input finds loops,
+        // not large images.
+        if (static_cast<long long>(c.camera.width_px) * c.camera.height_px <= (1LL << 17)) {
           const PinholeCamera cam(c.camera);
           (void)cam;
         }
