@@ -118,7 +118,7 @@ Sequence writeTum(const fs::path& dir, const PinholeCamera& cam) {
 }
 
 // 7-Scenes layout: frame-NNNNNN.depth.png (millimetres, 65535 where there is no reading) and
-// frame-NNNNNN.pose.txt (4 x 4 camera-to-world). Frame 5 has no pose file, frame 11 no image.
+// frame-NNNNNN.pose.txt (4 x 4 camera-to-world). Frame 5 has no pose file, frame 11 a cut PNG.
 Sequence writeSevenScenes(const fs::path& dir, const PinholeCamera& cam) {
   Sequence s;
   s.dir = dir;
@@ -133,8 +133,7 @@ Sequence writeSevenScenes(const fs::path& dir, const PinholeCamera& cam) {
     m.setTo(65535, m == 0);
     char name[64];
     std::snprintf(name, sizeof name, "frame-%06d.depth.png", k);
-    if (k != s.corrupt) cv::imwrite((dir / name).string(), m);
-    else fs::remove(dir / name);  // here the damaged frame's image is missing altogether
+    if (k != s.corrupt) cv::imwrite((dir / name).string(), m);  // the corrupt one stays cut
     const Transform T = truePose(k);
     Transform R = T;
     if (k != s.no_pose) {
@@ -266,7 +265,13 @@ TEST(MapTool, ASevenScenesSequenceIsMappedExactlyLikeItsFramesInProcess) {
   const MapToolConfig c = toolConfig(s, DatasetLayout::kSevenScenes, dir / "out");
   const MapToolResult r = runMapTool(c, nullptr);
   expectMatchesReference(s, c, r);
-  EXPECT_EQ(r.frames.missing, 1u);  // its depth image was never written
+  EXPECT_EQ(r.frames.unreadable, 1u);
+  // A frame whose image is gone altogether: missing, the rest as before.
+  fs::remove(s.dir / "frame-000011.depth.png");
+  const MapToolResult r2 = runMapTool(c, nullptr);
+  EXPECT_EQ(r2.frames.missing, 1u);
+  EXPECT_EQ(r2.frames.unreadable, 0u);
+  EXPECT_EQ(r2.frames.integrated, static_cast<std::size_t>(kFrames - 2));
 }
 
 TEST(MapTool, TheBinaryWritesTheSameMapAndItsOutputsMatchTheSchemaInDocsOutputsMd) {
