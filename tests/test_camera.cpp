@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "real_cameras.hpp"
 #include "voxplore/core/camera.hpp"
 #include "voxplore/core/error.hpp"
 
@@ -130,18 +131,9 @@ TEST(Camera, InvalidSettingsAreRefusedWithTheirName) {
 
 namespace {
 
-// A RealSense D455-like depth stream: 640 × 480, fx ≠ fy, principal point off the centre,
-// a minimum range, and a mount 10 cm forward of the centre of mass.
+// The D455-like stream with a mount 10 cm forward of the centre of mass.
 CameraConfig realSenseLike() {
-  CameraConfig c = CameraConfig::flybo();
-  c.width_px = 640;
-  c.height_px = 480;
-  c.fx_px = 390.7;
-  c.fy_px = 389.1;
-  c.cx_px = 321.4;
-  c.cy_px = 236.8;
-  c.d_min_m = 0.4;
-  c.d_max_m = 6.0;
+  CameraConfig c = voxplore::testing::realSenseLike();
   c.T_BC.translation() = Vec3(0.1, 0.0, 0.02);
   return c;
 }
@@ -179,7 +171,7 @@ TEST(Camera, FullIntrinsicsRoundTripWithUnequalFocalLengthsAndAnOffCentrePrincip
 
 TEST(Camera, BrownConradyDistortionRoundTripsThroughTheRayTable) {
   CameraConfig c = realSenseLike();
-  c.distortion = BrownConrady{-0.28, 0.09, 0.0012, -0.0007, -0.012};  // a Kinect-like lens
+  c.distortion = voxplore::testing::kinectLikeLens();
   const PinholeCamera cam(c);
   ASSERT_TRUE(cam.distorted());
   ASSERT_EQ(cam.rayTable().size(), 2u * 640 * 480);

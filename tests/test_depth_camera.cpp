@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "real_cameras.hpp"
 #include "sim/world/box_world.hpp"
 #include "sim/sensors/depth_camera.hpp"
 #include "voxplore/core/error.hpp"
@@ -266,16 +267,10 @@ TEST(DepthCamera, PartialPacketsAtImageBordersAreCorrect) {
 TEST(DepthCamera, ARealCameraMatchesTheBoxWorldThroughItsIntrinsicsAndItsLens) {
   // 640 × 480, fx ≠ fy, principal point off the centre; then with a barrel lens, whose rays
   // the simulated camera takes from the undistortion table and BoxWorld by back-projection.
-  CameraConfig c = CameraConfig::flybo();
-  c.width_px = 640;
-  c.height_px = 480;
-  c.fx_px = 390.7;
-  c.fy_px = 389.1;
-  c.cx_px = 321.4;
-  c.cy_px = 236.8;
-  c.d_max_m = 6.0;
+  CameraConfig c = voxplore::testing::realSenseLike();
+  c.d_min_m = 0.0;  // BoxWorld has no minimum range
   expectMatchesBoxWorld(PinholeCamera(c));
-  c.distortion = BrownConrady{-0.28, 0.09, 0.0012, -0.0007, -0.012};
+  c.distortion = voxplore::testing::kinectLikeLens();
   expectMatchesBoxWorld(PinholeCamera(c));
 }
 

@@ -5,6 +5,7 @@
 #include <limits>
 #include <vector>
 
+#include "real_cameras.hpp"
 #include "sim/world/box_world.hpp"
 #include "voxplore/core/depth_integrator.hpp"
 #include "voxplore/core/error.hpp"
@@ -327,24 +328,7 @@ TEST(DepthIntegrator, CameraPartlyOrWhollyOutsideTheMapBox) {
   EXPECT_EQ(map.numFree(), free_before);
 }
 
-namespace {
-
-// A RealSense D455-like depth stream: 640 × 480, fx ≠ fy, principal point off the centre,
-// 0.4 m minimum range.
-CameraConfig realSenseLike() {
-  CameraConfig c = CameraConfig::flybo();
-  c.width_px = 640;
-  c.height_px = 480;
-  c.fx_px = 390.7;
-  c.fy_px = 389.1;
-  c.cx_px = 321.4;
-  c.cy_px = 236.8;
-  c.d_min_m = 0.4;
-  c.d_max_m = 6.0;
-  return c;
-}
-
-}  // namespace
+using voxplore::testing::realSenseLike;
 
 TEST(DepthIntegrator, ARealCameraWithUnequalFocalLengthsMapsTheRoomOnItsSurfaces) {
   const BoxWorld world = makeRoom();
@@ -391,7 +375,7 @@ TEST(DepthIntegrator, ADistortedCameraMapsAWallOnTheWallThroughItsRayTable) {
   // mapped as if the image were undistorted, the edges of the view land off the walls.
   CameraConfig c = realSenseLike();
   c.d_min_m = 0.0;
-  c.distortion = BrownConrady{-0.28, 0.09, 0.0012, -0.0007, -0.012};
+  c.distortion = voxplore::testing::kinectLikeLens();
   const PinholeCamera lens(c);
   c.distortion = BrownConrady{};
   const PinholeCamera pinhole(c);
