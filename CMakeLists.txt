@@ -27,6 +27,7 @@ add_subdirectory(src/planning)
 add_subdirectory(src/control)
 add_subdirectory(src/mission)
 add_subdirectory(src/sysid)
+add_subdirectory(msgs)  # the onboard contract (LCM): voxplore-onboard and voxplore-sim --onboard
 add_subdirectory(sim)
 
 if(VOXPLORE_BUILD_APPS)

@@ -30,6 +30,9 @@ voxplore_add_test(test_distance_field voxplore::core)
 voxplore_add_test(test_map_io voxplore::core voxplore::sim_world)
 voxplore_add_test(test_mapper voxplore::core voxplore::sim_world)
 voxplore_add_test(test_mission voxplore::mission)
+voxplore_add_test(test_flight_supervisor voxplore::mission)
+voxplore_add_test(test_odometry_buffer voxplore::core)
+voxplore_add_test(test_msgs voxplore::msgs)
 voxplore_add_test(test_core_helpers voxplore::core)
 
 # An outside project links voxplore::core from an installed copy through find_package().

@@ -9,6 +9,7 @@ add_library(voxplore_core
   memory_budget.cpp
   mapper.cpp
   occupancy_map.cpp
+  odometry_buffer.cpp
   parallel.cpp
   pose.cpp
   validation.cpp

@@ -2,6 +2,8 @@
 # own: driven by the simulator's lockstep run and by the onboard binary.
 add_library(voxplore_mission
   mission.cpp
+  flight_supervisor.cpp
+  geofence.cpp
 )
 add_library(voxplore::mission ALIAS voxplore_mission)
 set_target_properties(voxplore_mission PROPERTIES EXPORT_NAME mission OUTPUT_NAME voxplore_mission)

@@ -107,8 +107,6 @@ void Mission::fail(const std::string& why) {
 
 void Mission::abort(const std::string& reason) { fail(reason); }
 
-namespace {
-
 FlatReference flatOf(const TrajectoryPoint& s) {
   FlatReference r;
   r.p_W = s.p;
@@ -119,8 +117,6 @@ FlatReference flatOf(const TrajectoryPoint& s) {
   r.yaw_rate_radps = s.yaw_rate;
   return r;
 }
-
-}  // namespace
 
 FlatReference Mission::reference(TimeNs t) const {
   if (!trajectory_) return hold_;

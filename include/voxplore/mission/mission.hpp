@@ -64,6 +64,9 @@ enum class MissionPhase {
   kDone,        ///< ended (endReason() says why)
 };
 
+/// The flat reference of a trajectory sample.
+FlatReference flatOf(const TrajectoryPoint& sample);
+
 /// "idle", "look-around", "takeoff", "spin", "exploring", "planning", "hovering", "done".
 const char* missionPhaseName(MissionPhase phase);
 
