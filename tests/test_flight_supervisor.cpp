@@ -86,7 +86,7 @@ struct Flight {
       return_req.reset();
       std::vector<MinSnapTrajectory> path;
       if (return_paths) path.push_back(MinSnapTrajectory::plan({r.p_W, r.to_W}, {r.yaw_rad, r.yaw_rad}, cfg.exploration.limits));
-      s().onReturnPath(path, return_paths ? "" : "no path in the test", t);
+      s().onReturnPath(return_paths, path, return_paths ? "" : "no path in the test", t);
     }
     last = s().update(t);
     if (last.planning) {

@@ -14,8 +14,10 @@
 
 #include "voxplore/core/distance_field.hpp"
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/math.hpp"
 #include "voxplore/core/occupancy_map.hpp"
 #include "voxplore/planning/frontier_reachability.hpp"
+#include "voxplore/planning/return_path.hpp"
 #include "voxplore/planning/rrt_star_paths.hpp"
 
 namespace voxplore {
@@ -559,6 +561,63 @@ TEST(FrontierReachability, BadInputIsRejectedWithItsName) {
   }
   // Outside the map: no pose found, no throw.
   EXPECT_FALSE(reach.update(c.map, edf, Vec3(-50.0, 0.0, 0.0)).start_found);
+}
+
+PlanningContext returnContext(const OccupancyMap& map, const DistanceField& edf, const Vec3& p, double radius_m) {
+  PlanningContext ctx;
+  ctx.map = &map;
+  ctx.distance_field = &edf;
+  ctx.p_W = p;
+  ctx.yaw_rad = 2.0;
+  ctx.collision_radius_m = radius_m;
+  return ctx;
+}
+
+TEST(ReturnPath, FliesBackThroughTheDoorToTheStartPose) {
+  const OccupancyMap map = roomsJoinedByANarrowDoor();
+  const DistanceField edf = fieldOf(map);
+  const Vec3 here(7.0, 3.0, 1.2), start(2.0, 3.0, 1.1);
+  const ReturnPath back = planReturnPath(returnContext(map, edf, here, 0.3), start);
+  ASSERT_TRUE(back.ok) << back.error;
+  EXPECT_EQ(back.path_W.front(), here);
+  EXPECT_EQ(back.path_W.back(), start);
+  expectClear(map, edf, back.path_W, 0.3, 0);
+  ASSERT_FALSE(back.trajectories.empty());
+  const MinSnapTrajectory& last = back.trajectories.back();
+  EXPECT_NEAR((last.sample(last.duration()).p - start).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((back.trajectories.front().sample(0).p - here).norm(), 0.0, 1e-9);
+  // The flown curve keeps the clearance too, and leaves facing along its first leg.
+  for (const MinSnapTrajectory& tr : back.trajectories)
+    for (double t = 0; t <= tr.duration(); t += 0.02)
+      ASSERT_GE(edf.distanceAt(map, tr.sample(t).p), 0.3) << t;
+  const Vec3 leg = back.path_W[1] - back.path_W[0];
+  EXPECT_NEAR(wrapPi(back.trajectories.front().sample(back.trajectories.front().duration()).yaw - std::atan2(leg.y(), leg.x())), 0.0, 0.2);
+}
+
+TEST(ReturnPath, ANarrowDoorIsPassableOnlyAlongTheFlownTrack) {
+  const OccupancyMap map = roomsJoinedByANarrowDoor();
+  const DistanceField edf = fieldOf(map);
+  const Vec3 here(7.0, 3.0, 1.2), start(2.0, 3.0, 1.2);
+  PlanningContext ctx = returnContext(map, edf, here, 0.45);  // the door gives 0.4
+  ReturnPath back = planReturnPath(ctx, start);
+  EXPECT_FALSE(back.ok);
+  EXPECT_EQ(back.error, "the start pose is not reachable through known free space (no reached pose within 1 m of it)");
+  ctx.flown_W = {start, Vec3(4.0, 3.0, 1.2), Vec3(6.0, 3.0, 1.2), here};
+  back = planReturnPath(ctx, start);
+  ASSERT_TRUE(back.ok) << back.error;
+  EXPECT_EQ(back.path_W.back(), start);
+  // Closed: no way back, whatever was flown.
+  OccupancyMap closed = map;
+  fillBox(closed, Vec3(4.9, 2.6, 0.15), Vec3(5.1, 3.4, 2.0), VoxelState::kOccupied);
+  closed.commitUpdate();
+  const DistanceField edf_closed = fieldOf(closed);
+  ctx.map = &closed;
+  ctx.distance_field = &edf_closed;
+  EXPECT_FALSE(planReturnPath(ctx, start).ok);
+  ctx.map = nullptr;
+  const ReturnPath bad = planReturnPath(ctx, start);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_EQ(bad.error.rfind("return path: ", 0), 0u) << bad.error;
 }
 
 }  // namespace

@@ -158,10 +158,11 @@ bool FlightSupervisor::onPlan(const PlanResult& result, TimeNs t) {
   return taken;
 }
 
-bool FlightSupervisor::onReturnPath(const std::vector<MinSnapTrajectory>& trajectories, const std::string& why, TimeNs t) {
+bool FlightSupervisor::onReturnPath(bool found, const std::vector<MinSnapTrajectory>& trajectories,
+                                    const std::string& why, TimeNs t) {
   if (state_ != FlightState::kReturn || !return_pending_) return false;
   return_pending_ = false;
-  if (trajectories.empty()) {
+  if (!found) {
     ++return_attempts_;
     if (static_cast<int>(return_attempts_) >= config_.return_attempts) {
       beginLand(t, "no return path after " + std::to_string(return_attempts_) + " attempts (" + why + "): landing here");
@@ -175,6 +176,14 @@ bool FlightSupervisor::onReturnPath(const std::vector<MinSnapTrajectory>& trajec
   trajectories_ = trajectories;
   trajectory_t0_ = t;
   return true;
+}
+
+PlanningContext FlightSupervisor::returnContext(const ReturnRequest& request, const Mapper& mapper) const {
+  PlanningRequest r;
+  r.p_W = request.p_W;
+  r.yaw_rad = request.yaw_rad;
+  r.flown_W = request.flown_W;
+  return mission_.planningContext(r, mapper);
 }
 
 bool FlightSupervisor::stopIfUnsafe(TimeNs t, const OccupancyMap& map, std::string* why) {
@@ -508,6 +517,17 @@ bool FlightSupervisor::landDetected(TimeNs t) {
 FlightOutput FlightSupervisor::update(TimeNs t) {
   FlightOutput out;
   checkFailsafes(t);
+  // The flight's track (bounded: past 65536 points every other one is kept).
+  if (flying(state_) && have_odometry_) {
+    const Vec3 p = T_WB_.translation();
+    if (track_W_.empty() || (p - track_W_.back()).norm() >= 0.1) {
+      if (track_W_.size() >= (1u << 16)) {
+        for (std::size_t i = 0; 2 * i < track_W_.size(); ++i) track_W_[i] = track_W_[2 * i];
+        track_W_.resize((track_W_.size() + 1) / 2);
+      }
+      track_W_.push_back(p);
+    }
+  }
   FlatReference ref = last_reference_;
   bool near_ground = false;
   switch (state_) {
@@ -573,6 +593,7 @@ FlightOutput FlightSupervisor::update(TimeNs t) {
         req.p_W = last_reference_.p_W;
         req.yaw_rad = last_reference_.yaw_rad;
         req.to_W = start_W_;
+        req.flown_W = track_W_;
         out.return_path = req;
         return_due_ = false;
         return_pending_ = true;

@@ -3,6 +3,7 @@ add_library(voxplore_planning
   builtin_planners.cpp
   min_snap_trajectory.cpp
   path_to_trajectory.cpp
+  return_path.cpp
   frontier_reachability.cpp
   rrt_star_paths.cpp
   view_gain.cpp

@@ -113,6 +113,9 @@ struct ReturnRequest {
   Vec3 p_W = Vec3::Zero();
   double yaw_rad = 0.0;
   Vec3 to_W = Vec3::Zero();
+  /// The estimated track of the whole flight (a point per 10 cm of motion): voxels flown
+  /// through are free whatever the map says about their clearance (PlanningContext::flown_W).
+  std::vector<Vec3> flown_W;
 };
 
 struct FlightOutput {
@@ -142,9 +145,13 @@ class FlightSupervisor {
   void onWatchdog(TimeNs t, const std::string& thread, bool stuck);
   /// The planner's answer to the Mission's pending request (Mission::onPlan).
   bool onPlan(const PlanResult& result, TimeNs t);
-  /// The answer to the pending return request: trajectories to fly one after the other
-  /// (empty: no path; `why` says why).
-  bool onReturnPath(const std::vector<MinSnapTrajectory>& trajectories, const std::string& why, TimeNs t);
+  /// The answer to the pending return request: found (trajectories to fly one after the
+  /// other; none when the vehicle is there already) or not (`why` says why).
+  bool onReturnPath(bool found, const std::vector<MinSnapTrajectory>& trajectories, const std::string& why, TimeNs t);
+  /// The planning context of a return request (planReturnPath): the exploration's context
+  /// (map, field, limits, radius with the planning margin) from the request's pose with the
+  /// whole flown track.
+  PlanningContext returnContext(const ReturnRequest& request, const Mapper& mapper) const;
   /// Mission::stopIfUnsafe while exploring.
   bool stopIfUnsafe(TimeNs t, const OccupancyMap& map, std::string* why = nullptr);
 
@@ -230,6 +237,7 @@ class FlightSupervisor {
   bool return_due_ = false;        ///< a return request is to be sent
   std::size_t return_attempts_ = 0;
   TimeNs return_retry_at_ = 0;
+  std::vector<Vec3> track_W_;      ///< the estimated track of the flight, a point per 10 cm
   TimeNs land_t0_ = 0;
   FlatReference land_from_;
   TimeNs still_since_ = -1;
