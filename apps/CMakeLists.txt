@@ -1,3 +1,5 @@
+add_subdirectory(common)
 add_subdirectory(map)
+add_subdirectory(onboard)
 add_subdirectory(map_demo)
 add_subdirectory(sim)

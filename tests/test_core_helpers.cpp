@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -12,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "voxplore/core/atomic_file.hpp"
 #include "voxplore/core/crc32.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/math.hpp"
@@ -400,4 +404,39 @@ TEST(CoreMemoryBudget, TheTightestLimitWinsAndNamesItself) {
     EXPECT_EQ(std::string(e.what()).rfind("a test grid needs about ", 0), 0u) << e.what();
   }
   EXPECT_NO_THROW(requireMemory("a small grid", 1000));
+}
+
+TEST(AtomicFile, ReplacesTheFileWholeOrLeavesTheOldOne) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(::testing::TempDir()) / "voxplore_atomic_file";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string path = (dir / "out.txt").string();
+  const auto read = [&] {
+    std::ifstream f(path, std::ios::binary);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  };
+  voxplore::writeFileAtomically(path, std::string("first\n"));
+  EXPECT_EQ(read(), "first\n");
+  voxplore::writeFileAtomically(path, [](std::ostream& o) { o << "second " << 2 << '\n'; });
+  EXPECT_EQ(read(), "second 2\n");
+  // A writer that fails half way: the old file stays, no temporary file is left.
+  EXPECT_THROW(voxplore::writeFileAtomically(path,
+                                            [](std::ostream& o) {
+                                              o << "half";
+                                              throw voxplore::Error("disk on fire");
+                                            }),
+               voxplore::Error);
+  EXPECT_EQ(read(), "second 2\n");
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  // A folder that does not exist: the error names the file.
+  try {
+    voxplore::writeFileAtomically((dir / "no" / "such.txt").string(), std::string("x"));
+    FAIL() << "accepted";
+  } catch (const voxplore::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("such.txt"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }

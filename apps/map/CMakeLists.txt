@@ -7,7 +7,7 @@ add_library(voxplore_map_tool STATIC rgbd_dataset.cpp map_tool.cpp)
 add_library(voxplore::map_tool ALIAS voxplore_map_tool)
 target_include_directories(voxplore_map_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(voxplore_map_tool SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(voxplore_map_tool PUBLIC voxplore::core voxplore::recon PRIVATE ${OpenCV_LIBS} yaml-cpp)
+target_link_libraries(voxplore_map_tool PUBLIC voxplore::core voxplore::recon PRIVATE ${OpenCV_LIBS} voxplore_app_common)
 voxplore_set_warnings(voxplore_map_tool)
 
 add_executable(voxplore-map main.cpp)

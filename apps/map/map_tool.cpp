@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "yaml_fields.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,6 +17,7 @@
 #include "voxplore/core/depth_integrator.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/grid_geometry.hpp"
+#include "voxplore/core/atomic_file.hpp"
 #include "voxplore/core/map_io.hpp"
 #include "voxplore/core/memory_budget.hpp"
 #include "voxplore/core/validation.hpp"
@@ -23,6 +26,7 @@
 namespace voxplore::maptool {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using namespace voxplore::yaml_fields;
 
 namespace {
 
@@ -37,54 +41,6 @@ CameraConfig intrinsics(int w, int h, double fx, double fy, double cx, double cy
   c.d_min_m = 0.3;
   c.d_max_m = 6.0;
   return c;
-}
-
-// --- YAML reading: every key known, every value checked, errors name the line -------------
-
-[[noreturn]] void fail(const std::string& name, const YAML::Node& n, const std::string& what) {
-  throw FormatError(name + ", line " + std::to_string(n.Mark().line + 1) + ": " + what);
-}
-
-double number(const std::string& name, const YAML::Node& n, const std::string& key) {
-  if (!n.IsScalar()) fail(name, n, key + " must be a number");
-  const std::string s = n.Scalar();
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end == s.c_str() || *end != '\0' || !std::isfinite(v)) fail(name, n, key + " = '" + s + "' is not a finite number");
-  return v;
-}
-
-int integer(const std::string& name, const YAML::Node& n, const std::string& key) {
-  const double v = number(name, n, key);
-  if (v != std::floor(v) || std::abs(v) > 1e9) fail(name, n, key + " must be a whole number");
-  return static_cast<int>(v);
-}
-
-bool boolean(const std::string& name, const YAML::Node& n, const std::string& key) {
-  if (!n.IsScalar()) fail(name, n, key + " must be true or false");
-  const std::string s = n.Scalar();
-  if (s == "true") return true;
-  if (s == "false") return false;
-  fail(name, n, key + " = '" + s + "' must be true or false");
-}
-
-std::string text(const std::string& name, const YAML::Node& n, const std::string& key) {
-  if (!n.IsScalar()) fail(name, n, key + " must be a string");
-  return n.Scalar();
-}
-
-Vec3 vec3(const std::string& name, const YAML::Node& n, const std::string& key) {
-  if (!n.IsSequence() || n.size() != 3) fail(name, n, key + " must be [x, y, z]");
-  return Vec3(number(name, n[0], key), number(name, n[1], key), number(name, n[2], key));
-}
-
-std::string keyOf(const std::string& name, const YAML::const_iterator& it) {
-  if (!it->first.IsScalar()) fail(name, it->first, "a key must be a name");
-  return it->first.Scalar();
-}
-
-void requireMap(const std::string& name, const YAML::Node& n, const std::string& what) {
-  if (!n.IsMap()) fail(name, n, what + " must be a map of settings");
 }
 
 double median(std::vector<double> v) {
@@ -118,27 +74,6 @@ std::string jsonString(const std::string& s) {
     o += c;
   }
   return o + "\"";
-}
-
-// Atomic output: written to <path>.tmp, renamed over <path> once complete.
-void commitFile(const fs::path& p) {
-  std::error_code ec;
-  fs::rename(p.string() + ".tmp", p, ec);
-  if (ec) {
-    fs::remove(p.string() + ".tmp", ec);
-    throw Error("writing " + p.string() + " failed: cannot rename its temporary file");
-  }
-}
-
-void writeText(const fs::path& p, const std::string& body) {
-  {
-    std::ofstream f(p.string() + ".tmp", std::ios::binary | std::ios::trunc);
-    if (!f) throw Error("cannot write " + p.string());
-    f << body;
-    f.close();
-    if (!f) throw Error("writing " + p.string() + " failed");
-  }
-  commitFile(p);
 }
 
 }  // namespace
@@ -413,17 +348,14 @@ MapToolResult runMapTool(const MapToolConfig& cfg, std::FILE* progress) {
   if (res.frames.integrated == 0) throw Error("none of the " + std::to_string(selected.size()) + " selected frames could be integrated (frames.csv says why)");
 
   // 4. Outputs, each written whole or not at all.
-  writeText(out / "frames.csv", csv.str());
-  saveMap(map, (out / "map.vxm").string() + ".tmp");
-  commitFile(out / "map.vxm");
-  writeVoxelsPly(map, VoxelSelection::kOccupied, (out / "occupied.ply").string() + ".tmp");
-  commitFile(out / "occupied.ply");
+  writeFileAtomically((out / "frames.csv").string(), csv.str());
+  saveMap(map, (out / "map.vxm").string());
+  writeVoxelsPly(map, VoxelSelection::kOccupied, (out / "occupied.ply").string());
   if (cfg.reconstruction) {
     const TriangleMesh mesh = recon.extractMesh();
     res.mesh_vertices = mesh.vertices.size();
     res.mesh_triangles = mesh.triangles.size();
-    writeMeshPly(mesh, (out / "reconstruction.ply").string() + ".tmp");
-    commitFile(out / "reconstruction.ply");
+    writeMeshPly(mesh, (out / "reconstruction.ply").string());
   }
   res.occupied_voxels = map.numOccupied();
   res.free_voxels = map.numFree();
@@ -473,7 +405,7 @@ MapToolResult runMapTool(const MapToolConfig& cfg, std::FILE* progress) {
      << "  \"wall_s\": " << num(res.wall_s) << ",\n"
      << "  \"frames_per_s\": " << num(res.wall_s > 0 ? fc.integrated / res.wall_s : 0.0) << "\n"
      << "}\n";
-  writeText(out / "summary.json", js.str());
+  writeFileAtomically((out / "summary.json").string(), js.str());
   return res;
 }
 

@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "voxplore/core/atomic_file.hpp"
 #include "voxplore/core/error.hpp"
 
 namespace voxplore::sim {
@@ -235,10 +236,7 @@ void writeReport(const ReportTables& t, const std::string& out_dir) {
   if (!fs::is_directory(out_dir)) throw Error("cannot create the report folder " + out_dir);
   auto write = [&](const char* name, const std::string& text) {
     const fs::path p = fs::path(out_dir) / name;
-    std::ofstream f(p);
-    f << text;
-    f.close();
-    if (!f) throw Error("cannot write " + p.string());
+    writeFileAtomically(p.string(), text);
   };
   write("completeness.md", t.completeness_md);
   write("completeness.csv", t.completeness_csv);

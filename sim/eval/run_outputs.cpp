@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "voxplore/core/error.hpp"
+#include "voxplore/core/atomic_file.hpp"
 #include "voxplore/core/map_io.hpp"
 #include "voxplore/recon/mesh_ply.hpp"
 
@@ -36,35 +37,6 @@ std::string num(double x) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.9g", x);
   return buf;
-}
-
-// Every output is written to "<name>.tmp" and renamed over <name> once complete: a run that
-// fails (disk full, killed) leaves the previous file or none, never half of one.
-std::filesystem::path tmpOf(const std::filesystem::path& p) { return p.string() + ".tmp"; }
-
-void commit(const std::filesystem::path& p) {
-  std::error_code ec;
-  std::filesystem::rename(tmpOf(p), p, ec);
-  if (ec) {
-    std::filesystem::remove(tmpOf(p), ec);
-    throw Error("writing " + p.string() + " failed: cannot rename its temporary file");
-  }
-}
-
-std::ofstream openOut(const std::filesystem::path& p) {
-  std::ofstream f(tmpOf(p));
-  if (!f) throw Error("cannot write " + p.string());
-  return f;
-}
-
-void closeOut(std::ofstream& f, const std::filesystem::path& p) {
-  f.close();
-  if (!f) {
-    std::error_code ec;
-    std::filesystem::remove(tmpOf(p), ec);
-    throw Error("writing " + p.string() + " failed");
-  }
-  commit(p);
 }
 
 }  // namespace
@@ -135,18 +107,18 @@ void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, con
 
   {
     const fs::path p = dir / "volume.csv";
-    std::ofstream f = openOut(p);
+    writeFileAtomically(p.string(), [&](std::ostream& f) {
     f << "t_s,explored_m3,observed_m3,distance_flown_m\n";
     char line[128];
     for (const VolumeSample& v : r.volume) {
       std::snprintf(line, sizeof line, "%.3f,%.6f,%.6f,%.4f\n", v.t_s, v.explored_m3, v.observed_m3, v.distance_flown_m);
       f << line;
     }
-    closeOut(f, p);
+    });
   }
   {
     const fs::path p = dir / "iterations.csv";
-    std::ofstream f = openOut(p);
+    writeFileAtomically(p.string(), [&](std::ostream& f) {
     f << "t_s,compute_ms,charged_s,goals,status,gain_m3,gain_per_s,trajectory_s,frontiers,reachable_frontiers,reason\n";
     char line[256];
     for (const IterationRecord& it : r.iteration_log) {
@@ -158,11 +130,11 @@ void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, con
       for (std::size_t i = 0; (i = reason.find('"', i)) != std::string::npos; i += 2) reason.insert(i, 1, '"');
       f << line << '"' << reason << "\"\n";
     }
-    closeOut(f, p);
+    });
   }
   {
     const fs::path p = dir / "trajectory.csv";
-    std::ofstream f = openOut(p);
+    writeFileAtomically(p.string(), [&](std::ostream& f) {
     f << "t_s,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps\n";
     char line[256];
     for (const PoseSample& s : r.poses) {
@@ -171,40 +143,39 @@ void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, con
                     s.v_W.z());
       f << line;
     }
-    closeOut(f, p);
+    });
   }
   {
     const fs::path p = dir / "summary.json";
-    std::ofstream f = openOut(p);
+    writeFileAtomically(p.string(), [&](std::ostream& f) {
     f << summaryJson(r);
-    closeOut(f, p);
+    });
   }
   {
     const fs::path p = dir / "timing.json";
-    std::ofstream f = openOut(p);
+    writeFileAtomically(p.string(), [&](std::ostream& f) {
     f << "{\n  \"wall_time_s\": " << num(r.wall_time_s) << ",\n  \"real_time_factor\": " << num(r.real_time_factor)
       << ",\n  \"planning_compute_s\": " << num(r.planning_compute_s) << "\n}\n";
-    closeOut(f, p);
+    });
   }
   {
     const fs::path p = dir / "recall.csv";
-    std::ofstream f = openOut(p);
+    writeFileAtomically(p.string(), [&](std::ostream& f) {
     f << "t_s,recall,reconstructed_points\n";
     char line[96];
     for (const RecallSample& s : r.recall) {
       std::snprintf(line, sizeof line, "%.3f,%.6f,%zu\n", s.t_s, s.recall, s.reconstructed_points);
       f << line;
     }
-    closeOut(f, p);
+    });
   }
   if (reconstruction) {
-    writeMeshPly(reconstruction->extractMesh(), tmpOf(dir / "reconstruction.ply").string());
-    commit(dir / "reconstruction.ply");
+    writeMeshPly(reconstruction->extractMesh(), (dir / "reconstruction.ply").string());
   }
-  saveMap(map, tmpOf(dir / "map.vxm").string());
-  commit(dir / "map.vxm");
-  writeVoxelsPly(map, VoxelSelection::kOccupied, tmpOf(dir / "occupied.ply").string());
-  commit(dir / "occupied.ply");
+  // Each file is written to "<name>.tmp" and renamed over <name> once complete: a run that
+  // fails (disk full, killed) leaves the previous file or none, never half of one.
+  saveMap(map, (dir / "map.vxm").string());
+  writeVoxelsPly(map, VoxelSelection::kOccupied, (dir / "occupied.ply").string());
 }
 
 }  // namespace voxplore::sim

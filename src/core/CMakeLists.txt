@@ -1,4 +1,5 @@
 add_library(voxplore_core
+  atomic_file.cpp
   camera.cpp
   crc32.cpp
   depth_image.cpp

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "voxplore/core/crc32.hpp"
+#include "voxplore/core/atomic_file.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/grid_geometry.hpp"
 #include "voxplore/core/memory_budget.hpp"
@@ -78,11 +79,7 @@ void saveMap(const OccupancyMap& map, std::ostream& out) {
 }
 
 void saveMap(const OccupancyMap& map, const std::string& path) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) throw Error("saveMap: cannot open '" + path + "' for writing");
-  saveMap(map, f);
-  f.close();
-  if (!f) throw Error("saveMap: writing '" + path + "' failed");
+  writeFileAtomically(path, [&](std::ostream& f) { saveMap(map, f); });
 }
 
 OccupancyMap loadMap(std::istream& in) {
@@ -166,8 +163,7 @@ std::size_t writeVoxelsPly(const OccupancyMap& map, VoxelSelection which, const 
   }
   const unsigned char rgb[3][3] = {{200, 120, 40}, {60, 160, 220}, {230, 40, 40}};
   const unsigned char* col = rgb[static_cast<int>(which)];
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) throw Error("writeVoxelsPly: cannot open '" + path + "' for writing");
+  writeFileAtomically(path, [&](std::ostream& f) {
   f << "ply\nformat binary_little_endian 1.0\ncomment voxplore voxel centres, resolution " << map.resolution()
     << " m\nelement vertex " << sel.size()
     << "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
@@ -178,8 +174,7 @@ std::size_t writeVoxelsPly(const OccupancyMap& map, VoxelSelection which, const 
     f.write(reinterpret_cast<const char*>(xyz), sizeof(xyz));
     f.write(reinterpret_cast<const char*>(col), 3);
   }
-  f.close();
-  if (!f) throw Error("writeVoxelsPly: writing '" + path + "' failed");
+  });
   return sel.size();
 }
 

@@ -3,13 +3,12 @@
 #include <cstdint>
 #include <fstream>
 
-#include "voxplore/core/error.hpp"
+#include "voxplore/core/atomic_file.hpp"
 
 namespace voxplore {
 
 void writeMeshPly(const TriangleMesh& mesh, const std::string& path) {
-  std::ofstream f(path, std::ios::binary);
-  if (!f) throw Error("cannot write " + path);
+  writeFileAtomically(path, [&](std::ostream& f) {
   f << "ply\nformat binary_little_endian 1.0\ncomment voxplore reconstruction\nelement vertex " << mesh.vertices.size()
     << "\nproperty float x\nproperty float y\nproperty float z\nelement face " << mesh.triangles.size()
     << "\nproperty list uchar int vertex_indices\nend_header\n";
@@ -21,7 +20,7 @@ void writeMeshPly(const TriangleMesh& mesh, const std::string& path) {
     f.write(reinterpret_cast<const char*>(&n), 1);
     f.write(reinterpret_cast<const char*>(idx), sizeof idx);
   }
-  if (!f) throw Error("writing " + path + " failed");
+  });
 }
 
 }  // namespace voxplore

@@ -11,6 +11,7 @@
 
 #include <ceres/ceres.h>
 
+#include "voxplore/core/atomic_file.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/validation.hpp"
 
@@ -184,16 +185,13 @@ AttitudeLog loadAttitudeLog(const std::string& path) {
 }
 
 void writeAttitudeLog(const AttitudeLog& log, const std::string& path) {
-  const std::string tmp = path + ".tmp";
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();
   if (!parent.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(parent, ec);
     if (ec) throw Error("cannot create the folder " + parent.string() + " for the log (" + ec.message() + ")");
   }
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw Error("cannot write " + tmp);
+  writeFileAtomically(path, [&](std::ostream& f) {
     f << kAttitudeLogHeader << '\n';
     char row[256];
     for (const AttitudeLogSample& s : log.samples) {
@@ -201,12 +199,7 @@ void writeAttitudeLog(const AttitudeLog& log, const std::string& path) {
                     s.thrust_cmd_mps2, s.roll_rad, s.pitch_rad);
       f << row;
     }
-    f.flush();
-    if (!f) throw Error("cannot write " + tmp);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error("cannot move " + tmp + " to " + path + " (" + ec.message() + ")");
+  });
 }
 
 AttitudeFit identifyAttitudeLoop(const AttitudeLog& log, const AttitudeSysidConfig& cfg) {

@@ -175,6 +175,7 @@ class FlightSupervisor {
   double batteryFraction() const { return vehicle_.battery_fraction; }
   const Mission& exploration() const { return mission_; }
   const Geofence& geofence() const { return fence_; }
+  const FlightSupervisorConfig& config() const { return config_; }
   const Vec3& start_W() const { return start_W_; }
   /// The last pose estimate (identity before the first).
   const Transform& estimate() const { return T_WB_; }

@@ -1,0 +1,51 @@
+// Settings of voxplore-onboard (docs/onboard.md): the camera and its mount, the map box, the
+// vehicle's limits, the mission's budgets and failsafe times, the planner, the rates and the
+// LCM URL. Read from a strict YAML file: an unknown key, a value of the wrong type or out of
+// range is an error naming the file, the line and the key (the binary then exits 2).
+#pragma once
+
+#include <string>
+
+#include "voxplore/core/camera.hpp"
+#include "voxplore/core/mapper.hpp"
+#include "voxplore/core/odometry_buffer.hpp"
+#include "voxplore/mission/flight_supervisor.hpp"
+#include "voxplore/planning/exploration_planner.hpp"
+#include "voxplore/recon/reconstruction_tsdf.hpp"
+
+namespace voxplore::onboard {
+
+struct OnboardConfig {
+  /// LCM provider: loopback multicast that stays on the host by default (ttl=0).
+  std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+  /// The flight-controller link. "lcm": vehicle state in on VOXPLORE_VEHICLE, references out
+  /// on VOXPLORE_REFERENCE (the simulator's stand-in for the flight controller).
+  std::string link = "lcm";
+  CameraConfig camera = CameraConfig::flybo();  ///< T_BC from camera.mount_m and camera.tilt_rad
+  MapperConfig mapper;                          ///< box, resolution, distance field, pixel policy
+  FlightSupervisorConfig mission;               ///< the full mission (its geofence is the map box)
+  std::string planner = "splat";
+  PlannerParams planner_params;
+  double control_rate_hz = 50.0;   ///< references out, [10, 1000] Hz
+  double status_rate_hz = 1.0;     ///< mission state and map summary out, [0.1, 10] Hz
+  OdometryBufferConfig odometry;   ///< time matching of depth to odometry
+  double depth_wait_s = 0.1;       ///< a depth frame newer than the odometry waits this long for it, [0, 1] s
+  int depth_queue = 4;             ///< depth frames waiting to be mapped; the oldest is dropped beyond, [1, 64]
+  bool reconstruction = true;      ///< the 3 cm surface reconstruction beside the map
+  double reconstruction_period_s = 0.2;  ///< a frame into it at most this often, [0, 10] s
+  ReconstructionConfig reconstruction_tsdf;
+  double watchdog_s = 2.0;         ///< a thread with work that shows no progress this long is stuck, [0.1, 60] s
+  /// The planner's iteration may overrun its budget by this before the planning thread counts
+  /// as stuck, [1, 600] s.
+  double planner_grace_s = 10.0;
+
+  /// Throws InvalidArgument naming the field; the map box and the geofence agree by construction.
+  void validate() const;
+};
+
+/// Parses the YAML text of a config; `name` names it in messages. Throws FormatError.
+OnboardConfig parseOnboardConfig(const std::string& text, const std::string& name);
+/// Reads a config file (at most 1 MB). Throws FormatError.
+OnboardConfig loadOnboardConfig(const std::string& path);
+
+}  // namespace voxplore::onboard

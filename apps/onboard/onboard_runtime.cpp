@@ -1,0 +1,161 @@
+#include "onboard_runtime.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+
+#include "voxplore/core/error.hpp"
+
+namespace voxplore::onboard {
+
+namespace vm = voxplore_msgs;
+
+TimeNs monotonicNow() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+namespace {
+const char* const kInputs[] = {msgs::kDepthChannel, msgs::kOdometryChannel, msgs::kVehicleChannel, msgs::kCommandChannel};
+
+void sleepUntil(TimeNs t) {
+  timespec ts;
+  ts.tv_sec = static_cast<time_t>(t / 1000000000);
+  ts.tv_nsec = static_cast<long>(t % 1000000000);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+}  // namespace
+
+OnboardRuntime::OnboardRuntime(const OnboardConfig& config, lcm::LCM& lcm, bool dispatch, const std::string& record_path)
+    : config_(config), lcm_(lcm), dispatch_(dispatch) {
+  if (!record_path.empty()) {
+    log_ = std::make_unique<lcm::LogFile>(record_path, "w");
+    if (!log_->good()) throw Error("cannot create the LCM log " + record_path);
+  }
+  core_ = std::make_unique<OnboardCore>(
+      config_, [this](const char* ch, const std::vector<std::uint8_t>& b) { publish(ch, b); }, monotonicNow);
+  for (const char* ch : kInputs) subscriptions_.push_back(lcm_.subscribe(ch, &OnboardRuntime::handle, this));
+}
+
+OnboardRuntime::~OnboardRuntime() {
+  stop();
+  for (lcm::Subscription* s : subscriptions_) lcm_.unsubscribe(s);
+}
+
+void OnboardRuntime::record(const std::string& channel, const void* data, int size) {
+  if (!log_) return;
+  std::lock_guard<std::mutex> lk(log_mutex_);
+  lcm::LogEvent ev;
+  ev.eventnum = log_events_++;
+  ev.timestamp = monotonicNow() / 1000;  // µs on the monotonic clock (lcm-logplayer paces by differences)
+  ev.channel = channel;
+  ev.datalen = size;
+  ev.data = const_cast<void*>(data);
+  log_->writeEvent(&ev);
+}
+
+void OnboardRuntime::handle(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  if (rbuf->data_size > static_cast<std::uint32_t>(INT32_MAX)) return;
+  const int size = static_cast<int>(rbuf->data_size);
+  record(channel, rbuf->data, size);
+  core_->onMessage(channel, rbuf->data, size, monotonicNow());
+}
+
+void OnboardRuntime::publish(const char* channel, const std::vector<std::uint8_t>& bytes) {
+  {
+    std::lock_guard<std::mutex> lk(publish_mutex_);
+    lcm_.publish(channel, bytes.data(), static_cast<unsigned>(bytes.size()));
+  }
+  record(channel, bytes.data(), static_cast<int>(bytes.size()));
+}
+
+void OnboardRuntime::start() {
+  if (running_) return;
+  running_ = true;
+  if (dispatch_)
+    threads_.emplace_back([this] {
+      while (running_) lcm_.handleTimeout(20);
+    });
+  // Mapping: frames as they come (and as their odometry comes).
+  threads_.emplace_back([this] {
+    while (running_) {
+      if (core_->mapStep(monotonicNow()) == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  });
+  // Planning: one request at a time, on a snapshot of the map.
+  threads_.emplace_back([this] {
+    while (running_) {
+      if (core_->waitForRequest(0.05)) core_->planStep();
+    }
+  });
+  // Control: at control_rate_hz on absolute deadlines; a deadline missed is an overrun and the
+  // ticks it skipped are not made up.
+  threads_.emplace_back([this] {
+    const TimeNs period = nanoseconds(1.0 / config_.control_rate_hz);
+    TimeNs next = monotonicNow();
+    while (running_) {
+      core_->controlStep(monotonicNow());
+      next += period;
+      const TimeNs now = monotonicNow();
+      if (now > next) {
+        core_->countControlOverrun();
+        next = now + period - (now - next) % period;
+      }
+      sleepUntil(next);
+    }
+  });
+}
+
+void OnboardRuntime::stop() {
+  if (!running_.exchange(false)) return;
+  for (std::thread& t : threads_) t.join();
+  threads_.clear();
+  // Stop commanding: the flight controller's own failsafe (the stand-in: hold) takes over.
+  vm::reference_t r;
+  r.header = msgs::header(monotonicNow(), -1, "world");
+  r.kind = vm::reference_t::KIND_NONE;
+  r.mission_state = "shutdown";
+  std::vector<std::uint8_t> b(static_cast<std::size_t>(r.getEncodedSize()));
+  r.encode(b.data(), 0, static_cast<int>(b.size()));
+  publish(msgs::kReferenceChannel, b);
+}
+
+ReplayResult replayLog(const OnboardConfig& config, const std::string& log_path, const std::string& out_dir) {
+  lcm::LogFile log(log_path, "r");
+  if (!log.good()) throw Error("cannot read the LCM log " + log_path);
+  TimeNs t = 0;
+  OnboardCore core(config, [](const char*, const std::vector<std::uint8_t>&) {}, [&t] { return t; });
+  ReplayResult res;
+  const auto wall0 = std::chrono::steady_clock::now();
+  const TimeNs period = nanoseconds(1.0 / config.control_rate_hz);
+  TimeNs next_tick = -1, first = -1;
+  for (const lcm::LogEvent* ev = log.readNextEvent(); ev != nullptr; ev = log.readNextEvent()) {
+    ++res.events;
+    const TimeNs te = static_cast<TimeNs>(ev->timestamp) * 1000;
+    if (first < 0) first = next_tick = te;
+    // The control ticks due before this event, each with the planning it asks answered.
+    while (next_tick <= te) {
+      t = next_tick;
+      core.mapStep(t);
+      core.controlStep(t);
+      for (int i = 0; i < 8 && core.planStep(); ++i) core.controlStep(t);
+      next_tick += period;
+    }
+    t = te;
+    bool input = false;
+    for (const char* ch : kInputs) input = input || ev->channel == ch;
+    if (!input || ev->datalen < 0) continue;
+    core.onMessage(ev->channel, ev->data, ev->datalen, te);
+    ++res.fed;
+    if (ev->channel == msgs::kDepthChannel) core.mapStep(t);
+  }
+  // What the log ends with: the frames still waiting.
+  t += nanoseconds(config.depth_wait_s) + 1;
+  core.mapStep(t);
+  res.log_duration_s = first < 0 ? 0.0 : secondsBetween(first, t);
+  core.writeOutputs(out_dir);
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace voxplore::onboard

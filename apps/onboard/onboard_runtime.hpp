@@ -1,0 +1,75 @@
+// voxplore-onboard's threads around OnboardCore (docs/onboard.md): LCM receiving, mapping,
+// planning and the control loop, on the monotonic clock, with the recording of the traffic
+// to an LCM log and the replay of such a log.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "onboard_core.hpp"
+
+namespace voxplore::onboard {
+
+/// Nanoseconds of CLOCK_MONOTONIC (std::chrono::steady_clock on Linux): the clock every
+/// stamp of the contract is on.
+TimeNs monotonicNow();
+
+class OnboardRuntime {
+ public:
+  /// Subscribes on `lcm` (which must outlive this object). With `dispatch`, a thread of its
+  /// own calls lcm.handleTimeout(); without, the caller dispatches (several users of one
+  /// memq:// instance in one process). With `record_path`, every message received and
+  /// published is written to that LCM log (lcm-logplayer reads it). Throws Error when the log
+  /// cannot be created.
+  OnboardRuntime(const OnboardConfig& config, lcm::LCM& lcm, bool dispatch, const std::string& record_path = "");
+  ~OnboardRuntime();
+  OnboardRuntime(const OnboardRuntime&) = delete;
+  OnboardRuntime& operator=(const OnboardRuntime&) = delete;
+
+  /// Starts the threads.
+  void start();
+  /// Stops and joins them (idempotent); the last reference sent is KIND_NONE (stop commanding).
+  void stop();
+  bool running() const { return running_; }
+
+  OnboardCore& core() { return *core_; }
+
+ private:
+  void handle(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void publish(const char* channel, const std::vector<std::uint8_t>& bytes);
+  void record(const std::string& channel, const void* data, int size);
+
+  OnboardConfig config_;
+  lcm::LCM& lcm_;
+  bool dispatch_;
+  std::unique_ptr<OnboardCore> core_;
+  std::vector<lcm::Subscription*> subscriptions_;
+  std::unique_ptr<lcm::LogFile> log_;
+  std::mutex publish_mutex_, log_mutex_;
+  std::int64_t log_events_ = 0;
+  std::atomic<bool> running_{false};
+  std::vector<std::thread> threads_;
+};
+
+/// The result of a replay.
+struct ReplayResult {
+  std::uint64_t events = 0;     ///< log events read
+  std::uint64_t fed = 0;        ///< of them fed to the core (depth, odometry, vehicle, commands)
+  double log_duration_s = 0.0;
+  double wall_s = 0.0;
+};
+
+/// Re-runs mapping and planning on a recorded log, on the log's clock and as fast as it
+/// goes: depth, odometry, vehicle state and operator commands are fed in their recorded order
+/// (at their receive times), the control tick runs every 1 / control_rate_hz of log time, and
+/// every planning request is answered before the next tick. Nothing is flown: the recorded
+/// odometry is the motion. Writes the outputs (OnboardCore::writeOutputs) to out_dir. Throws
+/// Error for a log that cannot be read.
+ReplayResult replayLog(const OnboardConfig& config, const std::string& log_path, const std::string& out_dir);
+
+}  // namespace voxplore::onboard
