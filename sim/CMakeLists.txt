@@ -77,3 +77,10 @@ target_link_libraries(voxplore_sim_sitl
   PUBLIC voxplore::core voxplore::recon voxplore::planning voxplore::control voxplore::mission voxplore::sim_world voxplore::sim_eval
   PRIVATE voxplore::sim_sensors voxplore::sim_vehicle yaml-cpp)
 voxplore_set_warnings(voxplore_sim_sitl)
+
+# voxplore::sim_lcm — the SITL link to voxplore-onboard over LCM (the onboard contract).
+add_library(voxplore_sim_lcm sitl/lcm_onboard_link.cpp)
+add_library(voxplore::sim_lcm ALIAS voxplore_sim_lcm)
+target_include_directories(voxplore_sim_lcm PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(voxplore_sim_lcm PUBLIC voxplore::sim_sitl voxplore::msgs)
+voxplore_set_warnings(voxplore_sim_lcm)

@@ -1,6 +1,8 @@
 // voxplore-sim: flies a simulated drone through a scene with an exploration planner and
 // scores the run (explored volume over time, coverage, collisions), writing its outputs and
 // a plot of explored volume against time.
+#include "sim/sitl/lcm_onboard_link.hpp"
+#include "voxplore/core/atomic_file.hpp"
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
@@ -94,6 +96,42 @@ std::string joined(const std::vector<std::string>& v) {
 
 }  // namespace
 
+/// The voxplore-onboard settings that fly `scene` as the run config `c` would, in SITL: the
+/// scene's box, resolution, camera and its mount, radius and limits; the simulator's pixel
+/// policy; the take-off from the run's spawn point (0.8 m below the start pose) and an
+/// automatic start.
+std::string onboardConfigFor(const sim::Scene& scene, const sim::ExplorationRunConfig& c) {
+  const CameraConfig cam = scene.cameraConfig();
+  char b[4096];
+  std::snprintf(b, sizeof b,
+                "# voxplore-onboard settings for SITL in scene %s (voxplore-sim --write-onboard-config)\n"
+                "planner: %s\n"
+                "camera: {width: %d, height: %d, fx: %.17g, fy: %.17g, cx: %.17g, cy: %.17g, d_min_m: %.17g, d_max_m: %.17g,\n"
+                "         mount_m: [%.17g, %.17g, %.17g], tilt_rad: %.17g}\n"
+                "map: {box_min_m: [%.17g, %.17g, %.17g], box_max_m: [%.17g, %.17g, %.17g], resolution_m: %.17g,\n"
+                "      edf_clip_m: %.17g, edf_period_s: %.17g, depth_pixels: simulator}\n"
+                "vehicle: {radius_m: %.17g, v_max_mps: %.17g, a_max_mps2: %.17g, yaw_rate_max_radps: %.17g}\n"
+                "mission: {takeoff_height_m: 0.8, look_height_m: 0.1, auto_start: true, time_budget_s: %.17g, seed: %llu,\n"
+                "          planner_budget_s: %.17g, planner_iterations: %d, max_failed_iterations: %d,\n"
+                "          planning_margin_voxels: %.17g, tracking_margin_m: %.17g}\n"
+                "reconstruction: %s\n",
+                scene.name.c_str(), c.planner.c_str(), cam.width_px, cam.height_px, cam.fx_px, cam.fy_px, cam.cx_px,
+                cam.cy_px, cam.d_min_m, cam.d_max_m, c.camera_mount_m.x(), c.camera_mount_m.y(), c.camera_mount_m.z(),
+                c.camera_tilt_rad, scene.box.min_W.x(), scene.box.min_W.y(), scene.box.min_W.z(), scene.box.max_W.x(),
+                scene.box.max_W.y(), scene.box.max_W.z(), scene.resolution_m, c.edf_clip_m, c.edf_period_s,
+                scene.collision_radius_m, scene.limits.v_max_mps, scene.limits.a_max_mps2,
+                scene.limits.yaw_rate_max_radps, c.time_budget_s > 0.0 ? c.time_budget_s : scene.time_budget_s,
+                static_cast<unsigned long long>(c.seed), c.planner_time_budget_s,
+                c.deterministic ? c.deterministic_rrt_iterations : 0, c.max_failed_iterations,
+                c.planning_margin_voxels, c.tracking_margin_m, c.reconstruction ? "true" : "false");
+  std::string out = b;
+  if (!c.planner_params.empty()) {
+    out += "planner_params:\n";
+    for (const auto& [k, v] : c.planner_params) out += "  " + k + ": \"" + v + "\"\n";
+  }
+  return out;
+}
+
 int main(int argc, char** argv) {
   registerBuiltinPlanners();
   CLI::App app{"voxplore-sim: simulated autonomous exploration of a scene with a depth camera"};
@@ -122,6 +160,17 @@ int main(int argc, char** argv) {
   app.add_flag("--no-reconstruction", no_reconstruction, "no reconstruction TSDF and no recall / F-score / RMSE");
   app.add_flag("--quiet", quiet, "no progress line");
   app.add_flag("--list", list, "list the known scenes and planners, then exit");
+  bool onboard = false;
+  std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+  double cut_sensors_after = -1.0;
+  app.add_flag("--onboard", onboard,
+               "SITL with a separate voxplore-onboard: publish the sensors over LCM and fly its references, in real time");
+  app.add_option("--lcm-url", lcm_url, "LCM provider for --onboard")->capture_default_str();
+  std::string write_onboard_config;
+  app.add_option("--write-onboard-config", write_onboard_config,
+                 "write the voxplore-onboard config that flies this scene and run config in SITL, then exit");
+  app.add_option("--cut-sensors-after", cut_sensors_after,
+                 "with --onboard: stop publishing depth and odometry after this many seconds (a failsafe test)");
   std::string sysid_flight_log;
   app.add_option("--sysid-flight", sysid_flight_log,
                  "fly the attitude-identification pattern (free space, 60 s of random roll and pitch steps through the "
@@ -249,6 +298,11 @@ int main(int argc, char** argv) {
 
     TriangleMesh mesh;
     const sim::Scene scene = sim::builtinScene(scene_arg, sceneDir(), &mesh);
+    if (!write_onboard_config.empty()) {
+      writeFileAtomically(write_onboard_config, onboardConfigFor(scene, cfg));
+      std::printf("onboard config for scene %s in %s\n", scene.name.c_str(), write_onboard_config.c_str());
+      return 0;
+    }
     if (out_dir.empty()) out_dir = "out/" + scene.name + "-" + cfg.planner + "-s" + std::to_string(cfg.seed);
     if (const std::string problem = checkWritable(out_dir); !problem.empty()) {
       std::fprintf(stderr, "error: %s; pass a writable folder with --out\n", problem.c_str());
@@ -283,6 +337,22 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
     sim::ExplorationRun run(scene, mesh, cfg, obs, cfg.reconstruction ? &gt : nullptr);
+    std::unique_ptr<lcm::LCM> lcm;
+    std::unique_ptr<sim::LcmOnboardLink> link;
+    if (onboard) {
+      lcm = std::make_unique<lcm::LCM>(lcm_url);
+      if (!lcm->good()) {
+        std::fprintf(stderr, "error: cannot open the LCM provider %s (a multicast route on lo may be missing: see "
+                             "docs/onboard.md)\n", lcm_url.c_str());
+        return 2;
+      }
+      sim::LcmOnboardLinkConfig lc;
+      lc.cut_sensors_after_s = cut_sensors_after;
+      link = std::make_unique<sim::LcmOnboardLink>(*lcm, true, lc);
+      run.setOnboardLink(link.get());
+      std::printf("SITL over %s: waiting for voxplore-onboard's references (the vehicle hovers meanwhile)\n", lcm_url.c_str());
+      std::fflush(stdout);
+    }
     const bool tty = isatty(fileno(stderr)) != 0;
     double last_line_t = -1e9;
     const sim::ExplorationRunResult& r = run.run([&](const sim::RunProgress& p) {

@@ -66,6 +66,15 @@ struct ExplorationRun::Impl {
   int last_hold_streak = 0;  ///< the controller's fallback streak at the last hold asked
   PlanResult pending;
 
+  // SITL with the onboard binary (setOnboardLink).
+  OnboardLink* link = nullptr;
+  TimeNs link_t0 = 0;           ///< the link's clock at step 0
+  FlatReference fc_hold;        ///< the stand-in flight controller's hold
+  FlatReference land_hold;      ///< where it touched down
+  FlatReference link_reference; ///< the stand-in's reference of this step
+  bool fc_holding = true;
+  bool landed = false;
+
   Impl(const Scene& s, const TriangleMesh& mesh, const ExplorationRunConfig& c, const ObservableVolume& obs,
        const GroundTruth* gt)
       : scene(s),
@@ -90,7 +99,8 @@ struct ExplorationRun::Impl {
     // controller's attitude loop, as it would on a PX4 or ArduPilot vehicle.
     if (controller->outputKind() == MultirotorSetpoint::Kind::kAttitudeThrust)
       attitude_loop = std::make_unique<AttitudeLoop>(params);
-    controller->setReferencePreview([this](TimeNs t) { return mission.previewAt(t); });
+    // With the onboard binary, only the newest reference is known: the preview holds it.
+    controller->setReferencePreview([this](TimeNs t) { return link ? link_reference : mission.previewAt(t); });
     registerBuiltinPlanners();
     planner = PlannerRegistry::instance().create(cfg.planner, cfg.planner_params);
     const OccupancyMap& map = mapper.map();
@@ -250,6 +260,34 @@ struct ExplorationRun::Impl {
     result.planning_compute_s += compute_s;
   }
 
+  /// The stand-in flight controller: the newest reference while they arrive (at most 0.5 s
+  /// old); else a hold where the vehicle was when they stopped. Its land detector: a
+  /// reference below the vehicle while the collision sphere is within 5 cm of the scene
+  /// underneath is a touchdown; it then holds there and reports "landed".
+  FlatReference standInReference(const QuadrotorState& s) {
+    const LinkReference r = link->reference();
+    const bool fresh = r.received && r.command && secondsBetween(r.received_ns, link->now()) <= 0.5;
+    const double yaw = std::atan2(s.R_WB(1, 0), s.R_WB(0, 0));
+    const double r_m = params.collision_radius_m;
+    const bool near_ground = quad.distanceToScene(s.p_W - Vec3(0, 0, 0.05), r_m + 0.1) <= r_m;
+    const bool wants_down = r.flat.p_W.z() < s.p_W.z() - 0.02 || r.flat.v_W.z() < -0.05;
+    if (!landed && fresh && near_ground && wants_down && s.v_W.norm() < 0.5) {
+      landed = true;
+      land_hold = FlatReference::hover(s.p_W, yaw);
+    }
+    if (landed && fresh && r.flat.p_W.z() > s.p_W.z() + 0.1) landed = false;  // taking off again
+    if (landed) return land_hold;
+    if (fresh) {
+      fc_holding = false;
+      return r.flat;
+    }
+    if (!fc_holding) {
+      fc_hold = FlatReference::hover(s.p_W, yaw);
+      fc_holding = true;
+    }
+    return fc_hold;
+  }
+
   void run(const ProgressCallback& progress) {
     const Clock::time_point wall0 = Clock::now();
     const double dt = this->dt();
@@ -273,6 +311,12 @@ struct ExplorationRun::Impl {
     result.observable_m3 = observable_m3;
 
     beginMission();
+    if (link) {
+      link_t0 = link->now();
+      fc_hold = FlatReference::hover(quad.state().p_W, scene.start.yaw_rad);
+    }
+    std::int64_t k_onboard_end = -1;  ///< 1 s after the onboard reported the end
+    const std::int64_t vehicle_every = stepsPerPeriod("vehicle state", 0.02, dt);
     DepthImage ideal, noisy;
     Transform T_WB_est = Transform::Identity();
     // The odometry's error, T_WB_est = E · T_WB_true with E = (R_E, e_W), and its rates over
@@ -314,19 +358,22 @@ struct ExplorationRun::Impl {
         ps.q_WB = s.q_WB();
         ps.v_W = s.v_W;
         result.poses.push_back(ps);
+        if (link) link->sendOdometry(link_t0 + t, T_WB_est, s.v_W, s.omega_B);
       }
+      if (link && k % vehicle_every == 0) link->sendVehicle(link_t0 + t, true, landed);
       if (k % depth_every == 0) {
         depth_camera.render(T_WB_true * T_BC, &ideal);
         depth_noise.apply(ideal, &noisy);
         ++result.depth_frames;
         result.depth_pixels_out_of_range += depth_noise.lastOutOfRange();
         mapper.integrate(noisy, T_WB_est * T_BC);
+        if (link) link->sendDepth(link_t0 + t, noisy, camera.config());
         if (cfg.reconstruction && k % recon_every == 0) recon.integrate(noisy, camera, T_WB_est * T_BC);
       }
       if (scoring && k % recall_every == 0) result.recall.push_back(recallNow(static_cast<double>(k) * dt));
       // The committed flight is judged again on every refreshed map: a surface seen since it
       // was planned stops it, and the vehicle plans again from where it is.
-      if (mapper.refreshIfDue(t)) mission.stopIfUnsafe(t, mapper.map(), T_WB_est.translation());
+      if (mapper.refreshIfDue(t) && !link) mission.stopIfUnsafe(t, mapper.map(), T_WB_est.translation());
       if (k % vol_every == 0)
         result.volume.push_back({static_cast<double>(k) * dt, map.exploredVolume_m3(), observedM3(), result.distance_flown_m});
 
@@ -334,13 +381,25 @@ struct ExplorationRun::Impl {
         mission.abort("time budget");
         break;
       }
-      if (thinking && k >= think_until_k) {
-        thinking = false;
-        mission.onPlan(pending, t);
+      MissionOutput cmd;
+      if (link) {
+        cmd.reference = standInReference(s);
+        link_reference = cmd.reference;
+        const std::string state = link->missionState();
+        if (k_onboard_end < 0 && (state == "landed" || state == "aborted")) k_onboard_end = k + stepsPerPeriod("end", 1.0, dt);
+        if (k_onboard_end >= 0 && k >= k_onboard_end) {
+          result.end_reason = "onboard " + state + ": " + link->missionReason();
+          break;
+        }
+      } else {
+        if (thinking && k >= think_until_k) {
+          thinking = false;
+          mission.onPlan(pending, t);
+        }
+        cmd = mission.update(t, T_WB_est);
+        if (cmd.planning) think(k, *cmd.planning);
+        if (cmd.done) break;
       }
-      const MissionOutput cmd = mission.update(t, T_WB_est);
-      if (cmd.planning) think(k, *cmd.planning);
-      if (cmd.done) break;
 
       MultirotorState ctrl_state = s.multirotor();
       if (cfg.control_on_odometry) {
@@ -370,7 +429,7 @@ struct ExplorationRun::Impl {
         break;
       }
 
-      if (cfg.realtime && k % odo_every == 0) {
+      if ((cfg.realtime || link) && k % odo_every == 0) {
         const double ahead = static_cast<double>(k + 1) * dt - secondsSince(wall0);
         if (ahead > 0.0) std::this_thread::sleep_for(std::chrono::duration<double>(ahead));
       }
@@ -379,7 +438,7 @@ struct ExplorationRun::Impl {
         if (wall >= next_progress_wall) {
           next_progress_wall = wall + 1.0;
           progress(RunProgress{static_cast<double>(k) * dt, map.exploredVolume_m3(), coverageNow(),
-                               static_cast<double>(k) * dt / std::max(wall, 1e-9), mission.phaseName()});
+                               static_cast<double>(k) * dt / std::max(wall, 1e-9), link ? link->missionState() : mission.phaseName()});
         }
       }
     }
@@ -497,6 +556,8 @@ ExplorationRun::ExplorationRun(const Scene& scene, const TriangleMesh& mesh, con
 }
 
 ExplorationRun::~ExplorationRun() = default;
+
+void ExplorationRun::setOnboardLink(OnboardLink* link) { impl_->link = link; }
 
 const ExplorationRunResult& ExplorationRun::run(const ProgressCallback& progress) {
   if (!impl_->result.end_reason.empty()) throw InvalidArgument("ExplorationRun::run() may be called only once");

@@ -22,6 +22,7 @@
 #include "sim/eval/ground_truth.hpp"
 #include "sim/eval/observable_volume.hpp"
 #include "sim/eval/run_outputs.hpp"
+#include "sim/sitl/onboard_link.hpp"
 #include "sim/sitl/run_config.hpp"
 #include "sim/world/scene.hpp"
 #include "voxplore/control/controller.hpp"
@@ -89,6 +90,12 @@ class ExplorationRun {
   ExplorationRun(const ExplorationRun&) = delete;
   ExplorationRun& operator=(const ExplorationRun&) = delete;
 
+  /// SITL with the onboard binary: the run publishes the sensors and the vehicle's state on
+  /// `link` (which must outlive run()) in real time, and flies the references it receives
+  /// instead of running the mission and the planner itself; it scores the flight as always
+  /// (its own map of the same frames). It ends when the onboard reports "landed" or "aborted"
+  /// (and 1 s more), at the time budget, or on a collision. Call before run().
+  void setOnboardLink(OnboardLink* link);
   const ExplorationRunResult& run(const ProgressCallback& progress = {});
   const ExplorationRunResult& result() const;
   const voxplore::OccupancyMap& map() const;

@@ -1,0 +1,128 @@
+#include "sim/sitl/lcm_onboard_link.hpp"
+
+#include <chrono>
+
+#include "lcm_convert.hpp"
+
+namespace voxplore::sim {
+
+namespace vm = voxplore_msgs;
+
+namespace {
+template <class M>
+void publishMessage(lcm::LCM& lcm, const char* channel, const M& m) {
+  std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
+  m.encode(b.data(), 0, static_cast<int>(b.size()));
+  lcm.publish(channel, b.data(), static_cast<unsigned>(b.size()));
+}
+}  // namespace
+
+LcmOnboardLink::LcmOnboardLink(lcm::LCM& lcm, bool dispatch, const LcmOnboardLinkConfig& config)
+    : lcm_(lcm), config_(config) {
+  sub_reference_ = lcm_.subscribe(msgs::kReferenceChannel, &LcmOnboardLink::onReference, this);
+  sub_mission_ = lcm_.subscribe(msgs::kMissionChannel, &LcmOnboardLink::onMission, this);
+  if (dispatch)
+    dispatcher_ = std::thread([this] {
+      while (running_) lcm_.handleTimeout(20);
+    });
+}
+
+LcmOnboardLink::~LcmOnboardLink() {
+  running_ = false;
+  if (dispatcher_.joinable()) dispatcher_.join();
+  lcm_.unsubscribe(sub_reference_);
+  lcm_.unsubscribe(sub_mission_);
+}
+
+TimeNs LcmOnboardLink::now() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+bool LcmOnboardLink::sensorsCut() {
+  const TimeNs t = now();
+  if (first_sensor_ < 0) first_sensor_ = t;
+  return config_.cut_sensors_after_s >= 0.0 && secondsBetween(first_sensor_, t) > config_.cut_sensors_after_s;
+}
+
+void LcmOnboardLink::sendOdometry(TimeNs stamp, const Transform& T_WB, const Vec3& v_W, const Vec3& omega_B) {
+  if (sensorsCut()) return;
+  msgs::Odometry o;
+  o.stamp_ns = stamp;
+  o.seq = seq_odometry_++;
+  o.T_WB = T_WB;
+  o.v_W = v_W;
+  o.omega_B = omega_B;
+  publishMessage(lcm_, msgs::kOdometryChannel, msgs::toMessage(o));
+}
+
+void LcmOnboardLink::sendDepth(TimeNs stamp, const DepthImage& depth_m, const CameraConfig& camera) {
+  if (sensorsCut()) return;
+  msgs::DepthFrame f;
+  f.stamp_ns = stamp;
+  f.seq = seq_depth_++;
+  f.camera = camera;
+  f.depth_m = depth_m;
+  f.no_return_is_far = true;  // the simulated camera: 0 and readings beyond range mean "nothing there"
+  // Millimetres in 16 bits: half the bytes of float32 (a UDP datagram train of 0.5 MB per
+  // 600 × 450 frame), at 0.5 mm of quantisation against the noise model's centimetres.
+  publishMessage(lcm_, msgs::kDepthChannel, msgs::toMessage(f, msgs::DepthEncoding::kUint16, 0.001));
+}
+
+void LcmOnboardLink::sendVehicle(TimeNs stamp, bool armed, bool landed) {
+  vm::vehicle_state_t v;
+  v.header = msgs::header(stamp, seq_vehicle_++, "body");
+  v.armed = armed;
+  v.offboard = true;
+  v.landed = landed;
+  v.mode = "SITL";
+  v.battery_voltage_v = std::nan("");
+  v.battery_fraction = -1.0;
+  v.link_ok = true;
+  v.link_age_s = 0.0;
+  v.link = "inprocess";
+  publishMessage(lcm_, msgs::kVehicleChannel, v);
+}
+
+void LcmOnboardLink::onReference(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  vm::reference_t m;
+  msgs::Reference r;
+  std::string why;
+  if (!msgs::decode(rbuf->data, static_cast<int>(rbuf->data_size), &m, &why) || !msgs::fromMessage(m, &r, &why)) {
+    ++refused_;
+    return;
+  }
+  std::lock_guard<std::mutex> lk(mutex_);
+  reference_.received = true;
+  reference_.command = r.kind == vm::reference_t::KIND_POSITION;
+  reference_.flat = r.flat;
+  reference_.received_ns = now();
+}
+
+void LcmOnboardLink::onMission(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  vm::mission_state_t m;
+  std::string why;
+  if (!msgs::decode(rbuf->data, static_cast<int>(rbuf->data_size), &m, &why)) {
+    ++refused_;
+    return;
+  }
+  std::lock_guard<std::mutex> lk(mutex_);
+  state_ = m.state_name;
+  reason_ = m.reason;
+}
+
+LinkReference LcmOnboardLink::reference() {
+  std::lock_guard<std::mutex> lk(mutex_);
+  return reference_;
+}
+
+std::string LcmOnboardLink::missionState() {
+  std::lock_guard<std::mutex> lk(mutex_);
+  return state_;
+}
+
+std::string LcmOnboardLink::missionReason() {
+  std::lock_guard<std::mutex> lk(mutex_);
+  return reason_;
+}
+
+}  // namespace voxplore::sim
