@@ -16,8 +16,10 @@
 namespace voxplore::onboard {
 
 struct OnboardConfig {
-  /// LCM provider: loopback multicast that stays on the host by default (ttl=0).
-  std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+  /// LCM provider: loopback multicast that stays on the host by default (ttl=0), with a
+  /// 4 MB receive buffer (a depth frame is a train of datagrams; the kernel's default of about
+  /// 200 kB drops a third of them at 20 Hz).
+  std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
   /// The flight-controller link. "lcm": vehicle state in on VOXPLORE_VEHICLE, references out
   /// on VOXPLORE_REFERENCE (the simulator's stand-in for the flight controller).
   std::string link = "lcm";

@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "no progress line");
   app.add_flag("--list", list, "list the known scenes and planners, then exit");
   bool onboard = false;
-  std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
   double cut_sensors_after = -1.0;
   app.add_flag("--onboard", onboard,
                "SITL with a separate voxplore-onboard: publish the sensors over LCM and fly its references, in real time");
