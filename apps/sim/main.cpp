@@ -96,42 +96,6 @@ std::string joined(const std::vector<std::string>& v) {
 
 }  // namespace
 
-/// The voxplore-onboard settings that fly `scene` as the run config `c` would, in SITL: the
-/// scene's box, resolution, camera and its mount, radius and limits; the simulator's pixel
-/// policy; the take-off from the run's spawn point (0.8 m below the start pose) and an
-/// automatic start.
-std::string onboardConfigFor(const sim::Scene& scene, const sim::ExplorationRunConfig& c) {
-  const CameraConfig cam = scene.cameraConfig();
-  char b[4096];
-  std::snprintf(b, sizeof b,
-                "# voxplore-onboard settings for SITL in scene %s (voxplore-sim --write-onboard-config)\n"
-                "planner: %s\n"
-                "camera: {width: %d, height: %d, fx: %.17g, fy: %.17g, cx: %.17g, cy: %.17g, d_min_m: %.17g, d_max_m: %.17g,\n"
-                "         mount_m: [%.17g, %.17g, %.17g], tilt_rad: %.17g}\n"
-                "map: {box_min_m: [%.17g, %.17g, %.17g], box_max_m: [%.17g, %.17g, %.17g], resolution_m: %.17g,\n"
-                "      edf_clip_m: %.17g, edf_period_s: %.17g, depth_pixels: simulator}\n"
-                "vehicle: {radius_m: %.17g, v_max_mps: %.17g, a_max_mps2: %.17g, yaw_rate_max_radps: %.17g}\n"
-                "mission: {takeoff_height_m: 0.8, look_height_m: 0.1, auto_start: true, time_budget_s: %.17g, seed: %llu,\n"
-                "          planner_budget_s: %.17g, planner_iterations: %d, max_failed_iterations: %d,\n"
-                "          planning_margin_voxels: %.17g, tracking_margin_m: %.17g}\n"
-                "reconstruction: %s\n",
-                scene.name.c_str(), c.planner.c_str(), cam.width_px, cam.height_px, cam.fx_px, cam.fy_px, cam.cx_px,
-                cam.cy_px, cam.d_min_m, cam.d_max_m, c.camera_mount_m.x(), c.camera_mount_m.y(), c.camera_mount_m.z(),
-                c.camera_tilt_rad, scene.box.min_W.x(), scene.box.min_W.y(), scene.box.min_W.z(), scene.box.max_W.x(),
-                scene.box.max_W.y(), scene.box.max_W.z(), scene.resolution_m, c.edf_clip_m, c.edf_period_s,
-                scene.collision_radius_m, scene.limits.v_max_mps, scene.limits.a_max_mps2,
-                scene.limits.yaw_rate_max_radps, c.time_budget_s > 0.0 ? c.time_budget_s : scene.time_budget_s,
-                static_cast<unsigned long long>(c.seed), c.planner_time_budget_s,
-                c.deterministic ? c.deterministic_rrt_iterations : 0, c.max_failed_iterations,
-                c.planning_margin_voxels, c.tracking_margin_m, c.reconstruction ? "true" : "false");
-  std::string out = b;
-  if (!c.planner_params.empty()) {
-    out += "planner_params:\n";
-    for (const auto& [k, v] : c.planner_params) out += "  " + k + ": \"" + v + "\"\n";
-  }
-  return out;
-}
-
 int main(int argc, char** argv) {
   registerBuiltinPlanners();
   CLI::App app{"voxplore-sim: simulated autonomous exploration of a scene with a depth camera"};
@@ -299,7 +263,7 @@ int main(int argc, char** argv) {
     TriangleMesh mesh;
     const sim::Scene scene = sim::builtinScene(scene_arg, sceneDir(), &mesh);
     if (!write_onboard_config.empty()) {
-      writeFileAtomically(write_onboard_config, onboardConfigFor(scene, cfg));
+      writeFileAtomically(write_onboard_config, sim::onboardConfigText(scene, cfg));
       std::printf("onboard config for scene %s in %s\n", scene.name.c_str(), write_onboard_config.c_str());
       return 0;
     }

@@ -358,7 +358,14 @@ struct ExplorationRun::Impl {
         ps.q_WB = s.q_WB();
         ps.v_W = s.v_W;
         result.poses.push_back(ps);
-        if (link) link->sendOdometry(link_t0 + t, T_WB_est, s.v_W, s.omega_B);
+        if (link) {
+          // The stamps follow simulated time on the link's clock; a simulation that falls
+          // behind the wall clock (a loaded machine) moves that clock forward, so a stamp is
+          // never older than the time it is sent at by more than 50 ms.
+          const TimeNs lag = link->now() - (link_t0 + t);
+          if (lag > nanoseconds(0.05)) link_t0 += lag;
+          link->sendOdometry(link_t0 + t, T_WB_est, s.v_W, s.omega_B);
+        }
       }
       if (link && k % vehicle_every == 0) link->sendVehicle(link_t0 + t, true, landed);
       if (k % depth_every == 0) {

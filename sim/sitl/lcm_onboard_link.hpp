@@ -12,6 +12,8 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "sim/sitl/onboard_link.hpp"
+#include "sim/sitl/run_config.hpp"
+#include "sim/world/scene.hpp"
 
 namespace voxplore::sim {
 
@@ -20,6 +22,12 @@ struct LcmOnboardLinkConfig {
   /// never): the sensors' stream dies, as when a driver crashes.
   double cut_sensors_after_s = -1.0;
 };
+
+/// The voxplore-onboard settings (YAML) that fly `scene` as the run config `c` would, in
+/// SITL: the scene's box, resolution, camera and its mount, radius and limits; the
+/// simulator's pixel policy; the take-off from the run's spawn point (0.8 m below the start
+/// pose) and an automatic start; the planner, its settings and budget.
+std::string onboardConfigText(const Scene& scene, const ExplorationRunConfig& c);
 
 class LcmOnboardLink final : public OnboardLink {
  public:

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# The two binaries over UDP multicast on loopback, as on the drone: voxplore-sim --onboard
+# flies the small room with voxplore-onboard in another process; the onboard takes off,
+# explores, returns and lands, recording its LCM traffic; the recorded log then replays twice
+# to the same map. Its own multicast port (parallel runs do not mix); skips (77) and says why
+# when this machine refuses multicast on loopback.
+# usage: two_process.sh <voxplore-sim> <voxplore-onboard> <work dir>
+set -u
+sim=$1; onboard=$2; work=$3
+rm -rf "$work"; mkdir -p "$work"; cd "$work" || exit 1
+port=$(( 20000 + ($$ % 20000) ))
+url="udpm://239.255.76.67:$port?ttl=0&recv_buf_size=4194304"
+export VOXPLORE_CACHE_DIR="$work/cache"
+
+"$sim" --scene test_room --write-onboard-config onboard.yaml > /dev/null || { echo "FAIL: writing the onboard config"; exit 1; }
+"$onboard" --config onboard.yaml --lcm-url "$url" --record flight.lcmlog --out onboard_out --quiet > onboard.log 2>&1 &
+onboard_pid=$!
+"$sim" --scene test_room --onboard --lcm-url "$url" --time-budget 200 --no-reconstruction --no-plot --quiet --out sim_out > sim.log 2>&1
+sim_rc=$?
+wait $onboard_pid; onboard_rc=$?
+if grep -q "cannot open the LCM provider" sim.log onboard.log; then
+  echo "SKIP: this machine refuses UDP multicast on loopback ($(grep -h 'cannot open' sim.log onboard.log | head -1)); add a route: ip route add 239.0.0.0/8 dev lo"
+  exit 77
+fi
+fail=0
+check() { if ! eval "$1"; then echo "FAIL: $2"; fail=1; fi; }
+check '[ $sim_rc -eq 0 ]' "voxplore-sim exited $sim_rc (sim.log: $(tail -3 sim.log))"
+check '[ $onboard_rc -eq 0 ]' "voxplore-onboard exited $onboard_rc"
+check 'grep -q "\"end_reason\": \"onboard landed: landed\"" sim_out/summary.json' "the flight did not end landed: $(grep end_reason sim_out/summary.json)"
+check 'grep -q "\"collisions\": 0," sim_out/summary.json' "collision"
+coverage=$(sed -n 's/.*"coverage": \([0-9.]*\).*/\1/p' sim_out/summary.json | head -1)
+check 'awk -v c="$coverage" "BEGIN{exit !(c >= 0.90)}"' "coverage $coverage below 0.90"
+check 'grep -q "\"final_state\": \"landed\"" onboard_out/summary.json' "the onboard did not end landed"
+for s in takeoff init-spin explore return land landed; do
+  check "grep -q \",$s,\" onboard_out/transitions.csv" "no transition to $s"
+done
+check '[ -s flight.lcmlog ]' "no LCM log recorded"
+"$onboard" --config onboard.yaml --replay flight.lcmlog --out replay_a > replay_a.log 2>&1 || { echo "FAIL: replay: $(cat replay_a.log)"; fail=1; }
+"$onboard" --config onboard.yaml --replay flight.lcmlog --out replay_b > replay_b.log 2>&1 || { echo "FAIL: replay: $(cat replay_b.log)"; fail=1; }
+a=$(sha256sum replay_a/map.vxm | cut -d' ' -f1); b=$(sha256sum replay_b/map.vxm | cut -d' ' -f1)
+check '[ -n "$a" ] && [ "$a" = "$b" ]' "the replays differ: $a vs $b"
+echo "coverage $coverage; onboard: $(grep -E '"(depth_integrated|plans|control_overruns)"' onboard_out/summary.json | tr -d '\n ')"
+echo "replay map.vxm sha256 $a (twice); $(cat replay_a.log)"
+exit $fail
