@@ -33,7 +33,8 @@ voxplore_add_test(test_mission voxplore::mission)
 voxplore_add_test(test_flight_supervisor voxplore::mission)
 voxplore_add_test(test_odometry_buffer voxplore::core)
 voxplore_add_test(test_msgs voxplore::msgs)
-voxplore_add_test(test_onboard voxplore::onboard voxplore::sim_world)
+voxplore_add_test(test_onboard voxplore::onboard voxplore::sim_world yaml-cpp)
+target_compile_definitions(test_onboard PRIVATE VOXPLORE_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 voxplore_add_test(test_core_helpers voxplore::core)
 
 # An outside project links voxplore::core from an installed copy through find_package().

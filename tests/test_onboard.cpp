@@ -4,6 +4,7 @@
 // acknowledgements, and a replay that reproduces the same map twice.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +19,7 @@
 #include "onboard_config.hpp"
 #include "onboard_core.hpp"
 #include "onboard_runtime.hpp"
+#include "output_schema.hpp"
 #include "sim/world/box_world.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/map_io.hpp"
@@ -335,6 +337,14 @@ TEST(OnboardReplay, ARecordedLogReplaysToTheSameMapTwice) {
   ASSERT_GT(m1.size(), 1000u);
   EXPECT_EQ(m1, m2);
   EXPECT_NE(read(dir / "a" / "summary.json").find("\"depth_integrated\": 61"), std::string::npos) << read(dir / "a" / "summary.json");
+  // The outputs match docs/outputs.md (the drop reasons are keys of their own).
+  const auto docs = voxplore::testing::outputSchema(VOXPLORE_DOCS_DIR);
+  std::vector<std::string> keys = voxplore::testing::jsonKeys(dir / "a" / "summary.json");
+  keys.erase(std::remove_if(keys.begin(), keys.end(), [](const std::string& k) { return k.rfind("depth_dropped.", 0) == 0; }),
+             keys.end());
+  EXPECT_EQ(keys, voxplore::testing::expectedFields(docs.at("voxplore-onboard summary.json"), {"always"}));
+  EXPECT_EQ(voxplore::testing::csvHeader(dir / "a" / "transitions.csv"),
+            voxplore::testing::expectedFields(docs.at("voxplore-onboard transitions.csv"), {"always"}));
   EXPECT_THROW(replayLog(h.cfg, (dir / "missing.lcmlog").string(), (dir / "c").string()), Error);
   fs::remove_all(dir);
 }

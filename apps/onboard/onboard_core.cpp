@@ -233,7 +233,6 @@ std::size_t OnboardCore::mapStep(TimeNs t) {
           last_recon_t_ = p.frame.stamp_ns;
           recon_started_ = true;
         }
-        mapper_.refreshIfDue(p.frame.stamp_ns);
         newest_integrated_ = std::max(newest_integrated_, p.frame.stamp_ns);
         integrated = true;
       } catch (const std::exception& e) {
@@ -255,6 +254,11 @@ std::size_t OnboardCore::mapStep(TimeNs t) {
     previous_frame_t_ = p.frame.stamp_ns;
   }
   return taken;
+}
+
+bool OnboardCore::fieldStep(TimeNs t) {
+  std::lock_guard<std::mutex> lk(map_mutex_);
+  return mapper_.refreshIfDue(t);
 }
 
 // ---- planning ---------------------------------------------------------------------------

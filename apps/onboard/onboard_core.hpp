@@ -5,8 +5,9 @@
 // recorded log calls it on the log's clock, faster than real time.
 //
 // Thread safety: onMessage() from the receiving thread, mapStep() from the mapping thread,
-// planStep() from the planning thread and controlStep() from the control thread may run at
-// the same time; each of the four is called from one thread at a time. Nothing here throws
+// fieldStep() from the distance field's, planStep() from the planning thread and
+// controlStep() from the control thread may run at the same time; each is called from one
+// thread at a time. Nothing here throws
 // once constructed: bad input is counted and dropped, a failing planner is a fault the
 // mission handles.
 #pragma once
@@ -69,6 +70,9 @@ class OnboardCore {
   /// Maps the depth frames whose pose is known at time t (and drops those that cannot get
   /// one); returns how many it took off the queue.
   std::size_t mapStep(TimeNs t);
+  /// The distance field's periodic refresh (MapperConfig::edf_period_s) at time t, for its
+  /// own thread; true when it refreshed.
+  bool fieldStep(TimeNs t);
   /// True when depth frames wait to be mapped.
   bool depthPending() const;
 

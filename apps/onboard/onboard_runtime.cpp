@@ -82,6 +82,13 @@ void OnboardRuntime::start() {
       if (core_->mapStep(monotonicNow()) == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
   });
+  // The distance field: refreshed every edf_period_s (the planner refreshes it too).
+  threads_.emplace_back([this] {
+    while (running_) {
+      core_->fieldStep(monotonicNow());
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
   // Planning: one request at a time, on a snapshot of the map.
   threads_.emplace_back([this] {
     while (running_) {
@@ -137,6 +144,7 @@ ReplayResult replayLog(const OnboardConfig& config, const std::string& log_path,
     while (next_tick <= te) {
       t = next_tick;
       core.mapStep(t);
+      core.fieldStep(t);
       core.controlStep(t);
       for (int i = 0; i < 8 && core.planStep(); ++i) core.controlStep(t);
       next_tick += period;

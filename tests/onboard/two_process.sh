@@ -39,6 +39,13 @@ check '[ -s flight.lcmlog ]' "no LCM log recorded"
 "$onboard" --config onboard.yaml --replay flight.lcmlog --out replay_b > replay_b.log 2>&1 || { echo "FAIL: replay: $(cat replay_b.log)"; fail=1; }
 a=$(sha256sum replay_a/map.vxm | cut -d' ' -f1); b=$(sha256sum replay_b/map.vxm | cut -d' ' -f1)
 check '[ -n "$a" ] && [ "$a" = "$b" ]' "the replays differ: $a vs $b"
+# SIGTERM: a clean stop with the outputs written, whatever the state.
+"$onboard" --config onboard.yaml --lcm-url "memq://" --out term_out --quiet > term.log 2>&1 &
+term_pid=$!
+sleep 1.5; kill -TERM $term_pid; wait $term_pid; term_rc=$?
+check '[ $term_rc -eq 0 ]' "voxplore-onboard exited $term_rc on SIGTERM ($(cat term.log))"
+check '[ -s term_out/map.vxm ] && grep -q "\"final_state\": \"preflight\"" term_out/summary.json' "no outputs after SIGTERM"
+check '[ -z "$(ls term_out/*.tmp 2>/dev/null)" ]' "temporary files left after SIGTERM"
 echo "coverage $coverage; onboard: $(grep -E '"(depth_integrated|plans|control_overruns)"' onboard_out/summary.json | tr -d '\n ')"
 echo "replay map.vxm sha256 $a (twice); $(cat replay_a.log)"
 exit $fail
