@@ -33,6 +33,11 @@ int fuzzAttitudeLog(const std::uint8_t* data, std::size_t size);  ///< sysid/att
 int fuzzDataset(const std::uint8_t* data, std::size_t size);
 #endif
 
+/// msgs/lcm_convert: the first byte picks the type (mod 5): a depth image (then the frame
+/// it gives), odometry (then its pose), a reference, a vehicle state and a command, the
+/// station's messages; the rest are the received bytes.
+int fuzzLcm(const std::uint8_t* data, std::size_t size);
+
 /// Every harness, in the order above.
 const std::vector<HarnessInfo>& harnesses();
 

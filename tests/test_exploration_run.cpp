@@ -257,6 +257,26 @@ TEST(ExplorationRun, TheNmpcFliesTheRoomThroughTheAttitudeLoop) {
   EXPECT_EQ(r.controller_fallbacks, 0u);
 }
 
+TEST(ExplorationRun, TheFullMissionTakesOffExploresReturnsAndLands) {
+  // The flight's mission (FlightSupervisor) in the lockstep run: from the spawn point up to
+  // the start pose, the exploration, the way back and the landing under the start.
+  const Room room = smallRoom();
+  const ObservableVolume obs = computeObservableVolume(room.scene, room.mesh, room.scene.resolution_m);
+  ExplorationRunConfig cfg = deterministicConfig(1);
+  cfg.reconstruction = false;
+  cfg.full_mission = true;
+  ExplorationRun run(room.scene, room.mesh, cfg, obs, nullptr);
+  const ExplorationRunResult& r = run.run();
+  std::printf("small room, full mission: coverage %.4f in %.1f s (%s), %zu iterations\n", r.coverage, r.sim_duration_s,
+              r.end_reason.c_str(), r.iterations);
+  EXPECT_EQ(r.collisions, 0u) << "at " << r.collision_p_W.transpose() << ", t = " << r.collision_t_s;
+  EXPECT_EQ(r.end_reason, "landed: landed");
+  EXPECT_GE(r.coverage, 0.99);
+  const Vec3 end = r.poses.back().p_W;
+  EXPECT_LT((end.head<2>() - room.scene.start.p_W.head<2>()).norm(), 0.3) << end.transpose();
+  EXPECT_LT(end.z(), room.scene.box.min_W.z() + 0.4) << end.transpose();
+}
+
 TEST(ExplorationRun, ACameraMountedForwardAndTiltedDownStillExploresTheRoom) {
   // A real drone's mount: 10 cm forward and 3 cm up of the centre of mass, pitched 0.2 rad
   // down. The camera renders and maps from T_WB · T_BC; the view gain casts from the mount's
@@ -390,6 +410,15 @@ TEST(ExplorationRunConfig, YamlOverridesAndErrorsNameFileLineAndKey) {
   const ExplorationRunConfig m = loadRunConfig(write("mount.yaml", "camera_mount_m: [0.1, -0.02, 0.03]\ncamera_tilt_rad: 0.25\n"));
   EXPECT_EQ(m.camera_mount_m, Vec3(0.1, -0.02, 0.03));
   EXPECT_EQ(m.camera_tilt_rad, 0.25);
+  EXPECT_TRUE(loadRunConfig(write("full.yaml", "mission: full\n")).full_mission);
+  EXPECT_FALSE(loadRunConfig(write("bench.yaml", "mission: benchmark\n")).full_mission);
+  try {
+    loadRunConfig(write("badmission.yaml", "seed: 2\nmission: partial\n"));
+    ADD_FAILURE() << "mission: partial was accepted";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("badmission.yaml:2: "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("mission 'partial' is unknown; known: full, benchmark"), std::string::npos) << e.what();
+  }
   {
     // A settings file is read only up to 1 MiB: a larger one is refused before it is read.
     const std::string big = write("big.yaml", "seed: 1\n");

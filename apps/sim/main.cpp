@@ -124,6 +124,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-reconstruction", no_reconstruction, "no reconstruction TSDF and no recall / F-score / RMSE");
   app.add_flag("--quiet", quiet, "no progress line");
   app.add_flag("--list", list, "list the known scenes and planners, then exit");
+  std::string mission_kind;
+  app.add_option("--mission", mission_kind,
+                 "benchmark (hover at completion or at the budget; the default) or full (take off, explore, return, land)")
+      ->check(CLI::IsMember({"benchmark", "full"}));
   bool onboard = false;
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
   double cut_sensors_after = -1.0;
@@ -250,6 +254,7 @@ int main(int argc, char** argv) {
     if (control_on_odometry) cfg.control_on_odometry = true;
     if (no_noise) cfg.depth_noise = cfg.odometry_noise = false;
     if (no_reconstruction) cfg.reconstruction = false;
+    if (!mission_kind.empty()) cfg.full_mission = mission_kind == "full";
     cfg.validate();
     {
       const std::vector<std::string> known = PlannerRegistry::instance().names();

@@ -16,7 +16,9 @@
 #include "voxplore/core/memory_budget.hpp"
 #include "voxplore/core/random.hpp"
 #include "voxplore/core/time.hpp"
+#include "voxplore/mission/flight_supervisor.hpp"
 #include "voxplore/mission/mission.hpp"
+#include "voxplore/planning/return_path.hpp"
 #include "voxplore/planning/builtin_planners.hpp"
 
 namespace voxplore::sim {
@@ -66,6 +68,11 @@ struct ExplorationRun::Impl {
   int last_hold_streak = 0;  ///< the controller's fallback streak at the last hold asked
   PlanResult pending;
 
+  // The full mission (ExplorationRunConfig::full_mission).
+  std::unique_ptr<FlightSupervisor> supervisor;
+  bool thinking_return = false;
+  ReturnPath pending_return;
+
   // SITL with the onboard binary (setOnboardLink).
   OnboardLink* link = nullptr;
   TimeNs link_t0 = 0;           ///< the link's clock at step 0
@@ -100,7 +107,7 @@ struct ExplorationRun::Impl {
     if (controller->outputKind() == MultirotorSetpoint::Kind::kAttitudeThrust)
       attitude_loop = std::make_unique<AttitudeLoop>(params);
     // With the onboard binary, only the newest reference is known: the preview holds it.
-    controller->setReferencePreview([this](TimeNs t) { return link ? link_reference : mission.previewAt(t); });
+    controller->setReferencePreview([this](TimeNs t) { return link || cfg.full_mission ? link_reference : mission.previewAt(t); });
     registerBuiltinPlanners();
     planner = PlannerRegistry::instance().create(cfg.planner, cfg.planner_params);
     const OccupancyMap& map = mapper.map();
@@ -218,6 +225,32 @@ struct ExplorationRun::Impl {
     s0.rotor_speeds_radps.fill(params.hoverRotorSpeedRadps());
     quad.reset(s0, 0.0);
     mission.start(timeOf(0), spawn_W, scene.start.p_W, scene.start.yaw_rad);
+    if (cfg.full_mission) {
+      FlightSupervisorConfig fc;
+      fc.exploration = missionConfigOf(scene, cfg);
+      fc.box_min_W = scene.box.min_W;
+      fc.box_max_W = scene.box.max_W;
+      // From the spawn point (the "ground") to the start pose.
+      fc.takeoff_height_m = std::max(0.3, scene.start.p_W.z() - spawn_W.z());
+      fc.look_height_m = 0.1;
+      fc.auto_start = true;
+      fc.time_budget_s = cfg.time_budget_s > 0.0 ? cfg.time_budget_s : scene.time_budget_s;
+      supervisor = std::make_unique<FlightSupervisor>(fc);
+      fc_hold = FlatReference::hover(spawn_W, scene.start.yaw_rad);
+    }
+  }
+
+  /// A return path for the full mission, charged like a planner iteration.
+  void thinkReturn(std::int64_t k, const ReturnRequest& request) {
+    const Clock::time_point t0 = Clock::now();
+    mapper.refreshNow();
+    pending_return = planReturnPath(supervisor->returnContext(request, mapper), request.to_W);
+    const double compute_s = secondsSince(t0);
+    const double charged = cfg.deterministic ? cfg.modelled_planning_time_s : compute_s;
+    think_until_k = k + std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(charged / dt() - 1e-9)));
+    thinking = true;
+    thinking_return = true;
+    result.planning_compute_s += compute_s;
   }
 
   /// Runs one planner iteration for `request` at step k; the vehicle hovers meanwhile and the
@@ -267,19 +300,27 @@ struct ExplorationRun::Impl {
   FlatReference standInReference(const QuadrotorState& s) {
     const LinkReference r = link->reference();
     const bool fresh = r.received && r.command && secondsBetween(r.received_ns, link->now()) <= 0.5;
+    return flightControllerReference(fresh, r.flat, s);
+  }
+
+  /// The flight controller's reference: `want` while `fresh`; else a hold where the vehicle
+  /// was when the references stopped. Its land detector: a descending reference while the
+  /// collision sphere is within 5 cm of the scene underneath is a touchdown; it then holds
+  /// there and reports "landed" (the simulated vehicle has no landing gear to stand on).
+  FlatReference flightControllerReference(bool fresh, const FlatReference& want, const QuadrotorState& s) {
     const double yaw = std::atan2(s.R_WB(1, 0), s.R_WB(0, 0));
     const double r_m = params.collision_radius_m;
     const bool near_ground = quad.distanceToScene(s.p_W - Vec3(0, 0, 0.05), r_m + 0.1) <= r_m;
-    const bool wants_down = r.flat.p_W.z() < s.p_W.z() - 0.02 || r.flat.v_W.z() < -0.05;
+    const bool wants_down = want.p_W.z() < s.p_W.z() - 0.02 || want.v_W.z() < -0.05;
     if (!landed && fresh && near_ground && wants_down && s.v_W.norm() < 0.5) {
       landed = true;
       land_hold = FlatReference::hover(s.p_W, yaw);
     }
-    if (landed && fresh && r.flat.p_W.z() > s.p_W.z() + 0.1) landed = false;  // taking off again
+    if (landed && fresh && want.p_W.z() > s.p_W.z() + 0.1) landed = false;  // taking off again
     if (landed) return land_hold;
     if (fresh) {
       fc_holding = false;
-      return r.flat;
+      return want;
     }
     if (!fc_holding) {
       fc_hold = FlatReference::hover(s.p_W, yaw);
@@ -300,7 +341,8 @@ struct ExplorationRun::Impl {
     // The ground truth is already one point per τ cell (GroundTruth::points).
     if (scoring) ground_truth_index = std::make_unique<PointIndex>(ground_truth->points, 0.04);
     const double budget = cfg.time_budget_s > 0.0 ? cfg.time_budget_s : scene.time_budget_s;
-    const std::int64_t k_end = static_cast<std::int64_t>(std::llround(budget / dt));
+    // The full mission's budget bounds the exploration; the return and the landing get 300 s more.
+    const std::int64_t k_end = static_cast<std::int64_t>(std::llround((budget + (cfg.full_mission ? 300.0 : 0.0)) / dt));
     const OccupancyMap& map = mapper.map();
 
     result.scene = scene.name;
@@ -358,6 +400,7 @@ struct ExplorationRun::Impl {
         ps.q_WB = s.q_WB();
         ps.v_W = s.v_W;
         result.poses.push_back(ps);
+        if (supervisor) supervisor->onOdometry(t, T_WB_est);
         if (link) {
           // The stamps follow simulated time on the link's clock; a simulation that falls
           // behind the wall clock (a loaded machine) moves that clock forward, so a stamp is
@@ -375,21 +418,52 @@ struct ExplorationRun::Impl {
         result.depth_pixels_out_of_range += depth_noise.lastOutOfRange();
         mapper.integrate(noisy, T_WB_est * T_BC);
         if (link) link->sendDepth(link_t0 + t, noisy, camera.config());
+        if (supervisor) supervisor->onDepth(t);
         if (cfg.reconstruction && k % recon_every == 0) recon.integrate(noisy, camera, T_WB_est * T_BC);
       }
       if (scoring && k % recall_every == 0) result.recall.push_back(recallNow(static_cast<double>(k) * dt));
       // The committed flight is judged again on every refreshed map: a surface seen since it
       // was planned stops it, and the vehicle plans again from where it is.
-      if (mapper.refreshIfDue(t) && !link) mission.stopIfUnsafe(t, mapper.map(), T_WB_est.translation());
+      if (mapper.refreshIfDue(t) && !link) {
+        if (supervisor) supervisor->stopIfUnsafe(t, mapper.map());
+        else mission.stopIfUnsafe(t, mapper.map(), T_WB_est.translation());
+      }
       if (k % vol_every == 0)
         result.volume.push_back({static_cast<double>(k) * dt, map.exploredVolume_m3(), observedM3(), result.distance_flown_m});
 
       if (k >= k_end) {
         mission.abort("time budget");
+        if (supervisor) result.end_reason = std::string("time budget (") + supervisor->stateName() + ")";
         break;
       }
       MissionOutput cmd;
-      if (link) {
+      if (supervisor) {
+        if (k % vehicle_every == 0) {
+          VehicleStatus v;
+          v.link_ok = true;
+          v.armed = true;
+          v.landed = landed;
+          supervisor->onVehicle(t, v);
+        }
+        if (thinking && k >= think_until_k) {
+          thinking = false;
+          if (thinking_return) supervisor->onReturnPath(pending_return.ok, pending_return.trajectories, pending_return.error, t);
+          else supervisor->onPlan(pending, t);
+          thinking_return = false;
+        }
+        const FlightOutput out = supervisor->update(t);
+        if (out.planning) think(k, *out.planning);
+        if (out.return_path) thinkReturn(k, *out.return_path);
+        cmd.reference = flightControllerReference(out.command, out.reference, s);
+        link_reference = cmd.reference;
+        const FlightState st = supervisor->state();
+        if (k_onboard_end < 0 && (st == FlightState::kLanded || st == FlightState::kAborted))
+          k_onboard_end = k + stepsPerPeriod("end", 1.0, dt);
+        if (k_onboard_end >= 0 && k >= k_onboard_end) {
+          result.end_reason = std::string(supervisor->stateName()) + ": " + supervisor->reason();
+          break;
+        }
+      } else if (link) {
         cmd.reference = standInReference(s);
         link_reference = cmd.reference;
         const std::string state = link->missionState();
@@ -422,7 +496,10 @@ struct ExplorationRun::Impl {
       if (controller->consecutiveFallbacks() >= 10 && controller->consecutiveFallbacks() % 10 == 0 &&
           controller->consecutiveFallbacks() != last_hold_streak) {
         last_hold_streak = controller->consecutiveFallbacks();
-        if (mission.hold(t)) ++result.controller_holds;
+        if (supervisor ? supervisor->onCommand(t, OperatorCommand::kPause).accepted &&
+                             supervisor->onCommand(t, OperatorCommand::kResume).accepted
+                       : mission.hold(t))
+          ++result.controller_holds;
       } else if (controller->consecutiveFallbacks() == 0) {
         last_hold_streak = 0;
       }
@@ -445,7 +522,7 @@ struct ExplorationRun::Impl {
         if (wall >= next_progress_wall) {
           next_progress_wall = wall + 1.0;
           progress(RunProgress{static_cast<double>(k) * dt, map.exploredVolume_m3(), coverageNow(),
-                               static_cast<double>(k) * dt / std::max(wall, 1e-9), link ? link->missionState() : mission.phaseName()});
+                               static_cast<double>(k) * dt / std::max(wall, 1e-9), supervisor ? supervisor->stateName() : link ? link->missionState() : mission.phaseName()});
         }
       }
     }
@@ -474,7 +551,7 @@ struct ExplorationRun::Impl {
     result.t90_s = timeTo(0.90);
     result.t95_s = timeTo(0.95);
     result.t99_s = timeTo(0.99);
-    result.iterations = mission.iterations();
+    result.iterations = supervisor ? supervisor->exploration().iterations() : mission.iterations();
     result.controller_fallbacks = controller->fallbacks();
     if (scoring) {
       // The map's truth for RMSE is the scene mesh (eq. 3.10); recall etc. use the ground truth.

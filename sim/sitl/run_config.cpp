@@ -138,6 +138,12 @@ ExplorationRunConfig parseRunConfigText(const std::string& text, const std::stri
     else if (key == "ground_truth_min_z_m") as(&c.ground_truth_min_z_m, "a number (metres)");
     else if (key == "ground_truth_max_z_m") as(&c.ground_truth_max_z_m, "a number (metres)");
     else if (key == "camera_tilt_rad") as(&c.camera_tilt_rad, "a number (radians)");
+    else if (key == "mission") {
+      std::string m;
+      as(&m, "full or benchmark");
+      if (m != "full" && m != "benchmark") throw FormatError(where(v) + ": mission '" + m + "' is unknown; known: full, benchmark");
+      c.full_mission = m == "full";
+    }
     else if (key == "camera_mount_m") {
       if (!v.IsSequence() || v.size() != 3) throw FormatError(where(v) + ": camera_mount_m must be [x, y, z] in metres");
       for (std::size_t a = 0; a < 3; ++a) {
@@ -173,7 +179,7 @@ ExplorationRunConfig parseRunConfigText(const std::string& text, const std::stri
                         "depth_rate_hz, edf_period_s, volume_period_s, depth_noise, odometry_noise, "
                         "control_on_odometry, planning_margin_voxels, tracking_margin_m, edf_clip_m, planner_time_budget_s, render_threads, "
                         "max_failed_iterations, reconstruction, reconstruction_rate_hz, recall_period_s, reconstruction_voxel_m, "
-                        "reconstruction_truncation_m, ground_truth_min_z_m, ground_truth_max_z_m, camera_mount_m, camera_tilt_rad");
+                        "reconstruction_truncation_m, ground_truth_min_z_m, ground_truth_max_z_m, camera_mount_m, camera_tilt_rad, mission");
     }
   }
   try {

@@ -51,6 +51,11 @@ struct ExplorationRunConfig {
   /// turns once on the spot before planning again.
   int max_failed_iterations = 8;
   bool realtime = false;             ///< pace simulated time to the wall clock
+  /// The full mission of a real flight (FlightSupervisor: take-off from the spawn point,
+  /// explore, return to the start pose, land) instead of the benchmark's ending (hover at
+  /// completion or at the budget). The time budget then bounds the exploration; the return
+  /// and the landing get 300 s more.
+  bool full_mission = false;
 
   /// Reconstruction TSDF (3 cm, 9 cm truncation) fed with the same noisy frames and poses,
   /// at `reconstruction_rate_hz` (a divisor of the depth rate); scored against the scene's
