@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "text_out.hpp"
 #include "yaml_fields.hpp"
 
 #include <algorithm>
@@ -27,6 +28,7 @@ namespace voxplore::maptool {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using namespace voxplore::yaml_fields;
+using namespace voxplore::text_out;
 
 namespace {
 
@@ -47,33 +49,6 @@ double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
-}
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))];
-}
-
-std::string num(double x) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.9g", x);
-  return buf;
-}
-
-std::string jsonString(const std::string& s) {
-  std::string o = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      o += b;
-      continue;
-    }
-    o += c;
-  }
-  return o + "\"";
 }
 
 }  // namespace

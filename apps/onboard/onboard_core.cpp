@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "text_out.hpp"
 #include "voxplore/core/atomic_file.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/map_io.hpp"
@@ -16,6 +17,7 @@
 namespace voxplore::onboard {
 
 namespace vm = voxplore_msgs;
+using namespace voxplore::text_out;
 
 namespace {
 
@@ -34,11 +36,6 @@ void pushBounded(std::vector<double>& v, double x) {
   v.push_back(x);
 }
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
-}
 
 bool near(double a, double b) { return std::abs(a - b) <= 1e-6 * std::max(1.0, std::abs(b)); }
 
@@ -62,26 +59,7 @@ std::string cameraDifference(const CameraConfig& got, const CameraConfig& want) 
   return os.str();
 }
 
-std::string num(double x) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.9g", x);
-  return b;
-}
 
-std::string jsonString(const std::string& s) {
-  std::string o = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      o += b;
-      continue;
-    }
-    o += c;
-  }
-  return o + "\"";
-}
 
 std::unique_ptr<ExplorationPlanner> makePlanner(const OnboardConfig& c) {
   c.validate();
