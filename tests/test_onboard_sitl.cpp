@@ -50,10 +50,12 @@ struct Sitl {
       while (dispatching) lcm.handleTimeout(5);
     });
   }
-  ~Sitl() {
+  /// Before the link and the runtime go: no handler runs while they unsubscribe.
+  void stopDispatch() {
     dispatching = false;
     if (dispatcher.joinable()) dispatcher.join();
   }
+  ~Sitl() { stopDispatch(); }
 };
 
 std::vector<FlightState> statesOf(const std::string& csv) {
@@ -84,6 +86,7 @@ TEST(OnboardSitl, TakesOffExploresTheRoomReturnsAndLands) {
   rt.start();
   const ExplorationRunResult& r = run.run();
   rt.stop();
+  s.stopDispatch();
   EXPECT_EQ(r.end_reason, "onboard landed: landed");
   EXPECT_EQ(r.collisions, 0u);
   EXPECT_GE(r.coverage, 0.90);
@@ -114,6 +117,7 @@ TEST(OnboardSitl, WhenTheSensorsDieItHoldsThenLands) {
   rt.start();
   const ExplorationRunResult& r = run.run();
   rt.stop();
+  s.stopDispatch();
   EXPECT_EQ(r.end_reason, "onboard landed: landed");
   EXPECT_EQ(r.collisions, 0u);
   const std::string csv = rt.core().transitionsCsv();
@@ -146,6 +150,7 @@ TEST(OnboardSitl, WhenTheOnboardBinaryDiesTheFlightControllerHolds) {
   });
   const ExplorationRunResult& r = run.run();
   killer.join();
+  s.stopDispatch();
   ASSERT_GT(stop_s, 0.0);
   ASSERT_LT(stop_s, 34.0);
   EXPECT_EQ(r.collisions, 0u);

@@ -82,6 +82,7 @@ struct OnboardCore::PlanAnswer {
   bool fault = false;
   std::string fault_why;
   TimeNs newest_frame_t = -1;
+  double compute_s = 0.0;
 };
 
 OnboardCore::OnboardCore(const OnboardConfig& config, Publish publish, Clock clock)
@@ -281,6 +282,7 @@ bool OnboardCore::planStep() {
     a.fault = true;
     a.fault_why = e.what();
   }
+  a.compute_s = secondsBetween(planning_since_.load(), clock_());
   planning_since_ = -1;
   std::lock_guard<std::mutex> lk(plan_mutex_);
   answers_.push_back(std::move(a));
@@ -348,7 +350,7 @@ FlightOutput OnboardCore::controlStep(TimeNs t) {
     ps.goals = static_cast<std::int32_t>(a.plan.goals_considered);
     ps.reachable_frontiers = a.plan.frontiers.known ? static_cast<std::int32_t>(a.plan.frontiers.reachable) : -1;
     ps.chosen_gain = a.plan.status == PlanResult::Status::kPlanned ? a.plan.gain_per_s : std::nan("");
-    ps.compute_s = 0.0;
+    ps.compute_s = a.compute_s;
     ps.success = a.plan.status == PlanResult::Status::kPlanned;
     ps.exploration_complete = a.plan.status == PlanResult::Status::kExplorationComplete;
     ps.reason = a.plan.reason;

@@ -255,6 +255,11 @@ int main(int argc, char** argv) {
     if (no_noise) cfg.depth_noise = cfg.odometry_noise = false;
     if (no_reconstruction) cfg.reconstruction = false;
     if (!mission_kind.empty()) cfg.full_mission = mission_kind == "full";
+    if (onboard && cfg.full_mission) {
+      std::fprintf(stderr, "error: --onboard flies the onboard binary's own full mission; --mission full (or mission: "
+                           "full) is for runs without it\n");
+      return 2;
+    }
     cfg.validate();
     {
       const std::vector<std::string> known = PlannerRegistry::instance().names();

@@ -514,7 +514,10 @@ struct ExplorationRun::Impl {
       }
 
       if ((cfg.realtime || link) && k % odo_every == 0) {
-        const double ahead = static_cast<double>(k + 1) * dt - secondsSince(wall0);
+        // With the onboard binary, paced on the link's clock from the first step (the stamps'
+        // origin): never ahead of the stamps, so no stamp lies in the future.
+        const double ahead = link ? secondsBetween(link->now(), link_t0 + timeOf(k + 1))
+                                  : static_cast<double>(k + 1) * dt - secondsSince(wall0);
         if (ahead > 0.0) std::this_thread::sleep_for(std::chrono::duration<double>(ahead));
       }
       if (progress && k % vol_every == 0) {
@@ -641,7 +644,11 @@ ExplorationRun::ExplorationRun(const Scene& scene, const TriangleMesh& mesh, con
 
 ExplorationRun::~ExplorationRun() = default;
 
-void ExplorationRun::setOnboardLink(OnboardLink* link) { impl_->link = link; }
+void ExplorationRun::setOnboardLink(OnboardLink* link) {
+  if (link && impl_->cfg.full_mission)
+    throw InvalidArgument("run config: the onboard binary flies its own full mission; mission: full is for runs without it");
+  impl_->link = link;
+}
 
 const ExplorationRunResult& ExplorationRun::run(const ProgressCallback& progress) {
   if (!impl_->result.end_reason.empty()) throw InvalidArgument("ExplorationRun::run() may be called only once");

@@ -126,7 +126,9 @@ void LcmOnboardLink::onReference(const lcm::ReceiveBuffer* rbuf, const std::stri
   }
   std::lock_guard<std::mutex> lk(mutex_);
   reference_.received = true;
-  reference_.command = r.kind == vm::reference_t::KIND_POSITION;
+  // A velocity reference carries the position the vehicle is expected at: the stand-in flies
+  // both as a flat reference.
+  reference_.command = r.kind != vm::reference_t::KIND_NONE;
   reference_.flat = r.flat;
   reference_.received_ns = now();
 }
