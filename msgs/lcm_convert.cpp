@@ -6,6 +6,7 @@
 #include <exception>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include "voxplore/core/error.hpp"
 
@@ -274,44 +275,101 @@ bool fromMessage(const voxplore_msgs::reference_t& m, Reference* r, std::string*
 
 // ---- checked decoding -------------------------------------------------------------------
 
-bool decode(const void* data, int size, voxplore_msgs::depth_image_t* m, std::string* why) {
-  // The sample count sits after the header (whose frame_id has a length of its own) and the
-  // fixed fields; it must fit in what is left. data[] is the type's last field.
-  if (data == nullptr || size < 0) return refuse(why, "depth_image_t: no bytes");
+// Each type's layout after its 8-byte hash, as its .lcm file declares it: fixed-size fields,
+// strings (int32 length with the NUL, then the bytes) and the depth image's counted bytes.
+// The walk checks every length against the buffer before LCM's decoder sees it (the decoder
+// overflows on a length of INT32_MIN, throws on one of 0 or less, and sizes an array from its
+// count before it checks the buffer). The round-trip tests check the layouts against the types.
+namespace {
+
+enum class Field { kString, kCountedBytes };
+struct Step {
+  int fixed_bytes = 0;          ///< fixed-size fields before `then`
+  bool has_then = false;
+  Field then = Field::kString;
+};
+
+Step fixed(int n) { return Step{n, false, Field::kString}; }
+Step str(int before = 0) { return Step{before, true, Field::kString}; }
+Step counted(int before) { return Step{before, true, Field::kCountedBytes}; }
+// header_t: stamp_ns, seq (int64), frame_id (string).
+Step header() { return str(16); }
+
+bool walk(const void* data, int size, std::int64_t hash, const std::vector<Step>& steps, const char* type,
+          std::string* why) {
+  if (data == nullptr || size < 8) return refuse(why, std::string(type) + ": " + std::to_string(std::max(size, 0)) + " bytes, fewer than the type hash");
   const auto* b = static_cast<const unsigned char*>(data);
-  // header_t: stamp_ns and seq (int64), then frame_id (int32 length with its NUL, bytes).
-  const int string_length_at = 8 + 8 + 8;  // after the type hash
-  // An empty message: everything but frame_id's characters and the samples; its last 4
-  // bytes are the sample count.
-  voxplore_msgs::depth_image_t empty{};
-  empty.header.frame_id.clear();
-  empty.data_size = 0;
-  const int empty_size = empty.getEncodedSize();
-  if (size < string_length_at + 4) return refuse(why, "depth_image_t: truncated before the frame id");
-  std::int64_t hash = 0;
-  for (int i = 0; i < 8; ++i) hash = static_cast<std::int64_t>((static_cast<std::uint64_t>(hash) << 8) | b[i]);
-  if (hash != voxplore_msgs::depth_image_t::getHash())
-    return refuse(why, "depth_image_t: the bytes do not decode (another type, a different version of it, or truncated)");
-  const std::int64_t frame_id_bytes = static_cast<std::int32_t>(bigEndian32(b + string_length_at));
-  if (frame_id_bytes < 1 || frame_id_bytes > size - string_length_at - 4)
-    return refuse(why, "depth_image_t: frame id length " + std::to_string(frame_id_bytes) + " does not fit in " +
-                           std::to_string(size) + " bytes");
-  const std::int64_t count_at = empty_size - 4 + (frame_id_bytes - 1);
-  if (count_at + 4 > size) return refuse(why, "depth_image_t: truncated before the sample bytes");
-  const std::int64_t count = static_cast<std::int32_t>(bigEndian32(b + count_at));
-  if (count < 0 || count != size - count_at - 4)
-    return refuse(why, "depth_image_t: the message claims " + std::to_string(count) + " sample bytes, " +
-                           std::to_string(size - count_at - 4) + " follow");
-  return decodeChecked(data, size, m, "depth_image_t", why);
+  std::uint64_t h = 0;
+  for (int i = 0; i < 8; ++i) h = (h << 8) | b[i];
+  if (static_cast<std::int64_t>(h) != hash)
+    return refuse(why, std::string(type) + ": the bytes do not decode (another type, a different version of it, or truncated)");
+  std::int64_t pos = 8;
+  for (const Step& st : steps) {
+    pos += st.fixed_bytes;
+    if (pos > size) return refuse(why, std::string(type) + ": truncated at byte " + std::to_string(size));
+    if (!st.has_then) continue;
+    if (pos + 4 > size) return refuse(why, std::string(type) + ": truncated at byte " + std::to_string(size));
+    const std::int64_t n = static_cast<std::int32_t>(bigEndian32(b + pos));
+    pos += 4;
+    if (st.then == Field::kString) {
+      if (n < 1 || n > size - pos)
+        return refuse(why, std::string(type) + ": a string length " + std::to_string(n) + " does not fit in the " +
+                               std::to_string(size - pos) + " bytes left");
+    } else if (n < 0 || n != size - pos) {
+      return refuse(why, std::string(type) + ": the message claims " + std::to_string(n) + " sample bytes, " +
+                             std::to_string(size - pos) + " follow");
+    }
+    pos += n;
+  }
+  if (pos != size) return refuse(why, std::string(type) + ": " + std::to_string(size - pos) + " bytes left over after the message");
+  return true;
 }
 
-bool decode(const void* d, int n, voxplore_msgs::odometry_t* m, std::string* why) { return decodeChecked(d, n, m, "odometry_t", why); }
-bool decode(const void* d, int n, voxplore_msgs::vehicle_state_t* m, std::string* why) { return decodeChecked(d, n, m, "vehicle_state_t", why); }
-bool decode(const void* d, int n, voxplore_msgs::reference_t* m, std::string* why) { return decodeChecked(d, n, m, "reference_t", why); }
-bool decode(const void* d, int n, voxplore_msgs::planner_status_t* m, std::string* why) { return decodeChecked(d, n, m, "planner_status_t", why); }
-bool decode(const void* d, int n, voxplore_msgs::map_summary_t* m, std::string* why) { return decodeChecked(d, n, m, "map_summary_t", why); }
-bool decode(const void* d, int n, voxplore_msgs::mission_state_t* m, std::string* why) { return decodeChecked(d, n, m, "mission_state_t", why); }
-bool decode(const void* d, int n, voxplore_msgs::operator_command_t* m, std::string* why) { return decodeChecked(d, n, m, "operator_command_t", why); }
-bool decode(const void* d, int n, voxplore_msgs::command_ack_t* m, std::string* why) { return decodeChecked(d, n, m, "command_ack_t", why); }
+template <class M>
+bool decodeWalked(const void* data, int size, M* m, const std::vector<Step>& steps, const char* type, std::string* why) {
+  return walk(data, size, M::getHash(), steps, type, why) && decodeChecked(data, size, m, type, why);
+}
+
+}  // namespace
+
+bool decode(const void* d, int n, voxplore_msgs::depth_image_t* m, std::string* why) {
+  // width, height (int32); fx fy cx cy, distortion[5], d_min, d_max, p_BC[3], q_BC[4] (double);
+  // encoding (int8); depth_scale_m (double); no_return_is_far (boolean); then data_size + data.
+  return decodeWalked(d, n, m, {header(), counted(4 + 4 + 8 * (4 + 5 + 2 + 3 + 4) + 1 + 8 + 1)}, "depth_image_t", why);
+}
+bool decode(const void* d, int n, voxplore_msgs::odometry_t* m, std::string* why) {
+  // child_frame_id; p[3] q[4] v[3] omega[3] covariances 2 × 36 (double); estimator_status (int32).
+  return decodeWalked(d, n, m, {header(), str(), fixed(8 * (3 + 4 + 3 + 3 + 72) + 4)}, "odometry_t", why);
+}
+bool decode(const void* d, int n, voxplore_msgs::vehicle_state_t* m, std::string* why) {
+  // armed, offboard, landed; mode; voltage, fraction; link_ok; link_age; link.
+  return decodeWalked(d, n, m, {header(), str(3), str(8 + 8 + 1 + 8)}, "vehicle_state_t", why);
+}
+bool decode(const void* d, int n, voxplore_msgs::reference_t* m, std::string* why) {
+  // kind (int8); p v a j [3], yaw, yaw rate, q_WB_cmd[4], thrust (double); mission_state.
+  return decodeWalked(d, n, m, {header(), str(1 + 8 * (12 + 2 + 4 + 1))}, "reference_t", why);
+}
+bool decode(const void* d, int n, voxplore_msgs::planner_status_t* m, std::string* why) {
+  // planner; iteration (int64), goals, reachable_frontiers (int32), gain, compute (double),
+  // success, complete (boolean); reason.
+  return decodeWalked(d, n, m, {header(), str(), str(8 + 4 + 4 + 8 + 8 + 1 + 1)}, "planner_status_t", why);
+}
+bool decode(const void* d, int n, voxplore_msgs::map_summary_t* m, std::string* why) {
+  // resolution, box min[3], max[3], explored, occupied (double); three int64.
+  return decodeWalked(d, n, m, {header(), fixed(8 * (1 + 3 + 3 + 2) + 8 * 3)}, "map_summary_t", why);
+}
+bool decode(const void* d, int n, voxplore_msgs::mission_state_t* m, std::string* why) {
+  // state, previous (int8); state_name; reason; transitions (int64), elapsed, left, battery
+  // (double), overruns, watchdog_trips (int64).
+  return decodeWalked(d, n, m, {header(), str(2), str(), fixed(8 + 8 * 3 + 8 * 2)}, "mission_state_t", why);
+}
+bool decode(const void* d, int n, voxplore_msgs::operator_command_t* m, std::string* why) {
+  // command_id (int64), command (int8); source.
+  return decodeWalked(d, n, m, {header(), str(8 + 1)}, "operator_command_t", why);
+}
+bool decode(const void* d, int n, voxplore_msgs::command_ack_t* m, std::string* why) {
+  // command_id (int64), command (int8), accepted (boolean); result.
+  return decodeWalked(d, n, m, {header(), str(8 + 1 + 1)}, "command_ack_t", why);
+}
 
 }  // namespace voxplore::msgs

@@ -96,12 +96,12 @@ bool fromMessage(const voxplore_msgs::reference_t& message, Reference* reference
 void toWxyz(const Mat3& R, double q[4]);
 bool fromWxyz(const double q[4], Mat3* R);
 
-/// Decodes received bytes into `message`. LCM's generated decoder sizes a variable array
-/// from the count in the bytes before it checks that the bytes hold it (a 100-byte datagram
-/// claiming 2 GB would allocate 2 GB), and a string length of 0 or less makes it throw: this
-/// checks the depth image's sample count against the buffer before decoding (the only
-/// variable array of the contract) and catches what the decoder throws. False with `why`
-/// for a wrong type hash, a truncated or hostile buffer, or bytes left over.
+/// Decodes received bytes into `message`. LCM's generated decoder trusts the lengths in the
+/// bytes: it overflows on a string length of INT32_MIN, throws on one of 0 or less, and sizes
+/// an array from its count before it checks the buffer (a 100-byte datagram claiming 2 GB
+/// would allocate 2 GB). So the type's layout is walked first, every length checked against
+/// the buffer, and what the decoder throws is caught. False with `why` for a wrong type hash,
+/// a truncated or hostile buffer, or bytes left over.
 bool decode(const void* data, int size, voxplore_msgs::depth_image_t* message, std::string* why);
 bool decode(const void* data, int size, voxplore_msgs::odometry_t* message, std::string* why);
 bool decode(const void* data, int size, voxplore_msgs::vehicle_state_t* message, std::string* why);

@@ -2,6 +2,7 @@
 // conversions to and from the library's types, and the checked decoding of hostile bytes.
 #include <gtest/gtest.h>
 
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -241,11 +242,11 @@ TEST(Msgs, HostileBytesAreRefusedBeforeAnythingIsAllocated) {
   putBigEndian32(b.data() + count_at, -8);
   EXPECT_FALSE(msgs::decode(b.data(), static_cast<int>(b.size()), &m, &why));
   // The frame id's length: zero, negative and too long.
-  for (std::int32_t len : {0, -100, 100000}) {
+  for (std::int32_t len : {0, -100, 100000, INT32_MIN}) {
     b = good;
     putBigEndian32(b.data() + 24, len);
     EXPECT_FALSE(msgs::decode(b.data(), static_cast<int>(b.size()), &m, &why)) << len;
-    EXPECT_NE(why.find("frame id length"), std::string::npos) << why;
+    EXPECT_EQ(why.rfind("depth_image_t: a string length " + std::to_string(len) + " does not fit", 0), 0u) << why;
   }
   // Every truncation, and trailing bytes.
   for (std::size_t n = 0; n < good.size(); ++n)
@@ -271,6 +272,27 @@ TEST(Msgs, HostileBytesAreRefusedBeforeAnythingIsAllocated) {
   EXPECT_FALSE(msgs::decode(ab.data(), static_cast<int>(ab.size()), &back, &why));
   putBigEndian32(ab.data() + 24, -7);
   EXPECT_FALSE(msgs::decode(ab.data(), static_cast<int>(ab.size()), &back, &why));
+  // A length of INT32_MIN (the generated decoder would overflow computing length − 1), in
+  // the header of every other type and in a later string.
+  const auto hostile = [&](auto message) {
+    std::vector<std::uint8_t> h = bytesOf(message);
+    putBigEndian32(h.data() + 24, INT32_MIN);
+    decltype(message) out;
+    std::string w;
+    EXPECT_FALSE(msgs::decode(h.data(), static_cast<int>(h.size()), &out, &w));
+    EXPECT_NE(w.find("a string length -2147483648 does not fit"), std::string::npos) << w;
+  };
+  hostile(msgs::toMessage(msgs::Odometry{}));
+  hostile(msgs::toMessage(msgs::Reference{}));
+  hostile(vm::vehicle_state_t{});
+  hostile(vm::planner_status_t{});
+  hostile(vm::map_summary_t{});
+  hostile(vm::mission_state_t{});
+  hostile(vm::operator_command_t{});
+  hostile(ack);
+  std::vector<std::uint8_t> late = bytesOf(ack);
+  putBigEndian32(late.data() + late.size() - 4 - 3, INT32_MIN);  // the result string "ok" + NUL
+  EXPECT_FALSE(msgs::decode(late.data(), static_cast<int>(late.size()), &back, &why));
   EXPECT_FALSE(msgs::decode(nullptr, 0, &back, &why));
 }
 
