@@ -41,5 +41,5 @@ cmake --build build-asan -j "$(nproc)"
 export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # The closed-loop flights of the suite (minutes each in a release build) stay out.
-long='^ExplorationRun\.(EveryRoomOfATwoStoreyBuildingIsEnteredAndTheThesisPlannerStopsEarly|ShortDeterministicRunReplaysExploresTheRoomAndWritesItsOutputs|TheNmpcFliesTheRoomThroughTheAttitudeLoop|TheNmpcExploresTheMazeWithoutCollision|ACameraMountedForwardAndTiltedDownStillExploresTheRoom)$'
+long='^ExplorationRun\.(EveryRoomOfATwoStoreyBuildingIsEnteredAndTheThesisPlannerStopsEarly|ShortDeterministicRunReplaysExploresTheRoomAndWritesItsOutputs|TheNmpcFliesTheRoomThroughTheAttitudeLoop|TheNmpcExploresTheMazeWithoutCollision|ACameraMountedForwardAndTiltedDownStillExploresTheRoom|TheFullMissionTakesOffExploresReturnsAndLands)$'
 ctest --test-dir build-asan -L unit -E "$long" --output-on-failure -j "$(nproc)"

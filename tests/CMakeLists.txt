@@ -94,17 +94,19 @@ voxplore_add_test(test_exploration_run voxplore::sim_sitl voxplore::sim_world vo
 target_compile_definitions(test_exploration_run PRIVATE VOXPLORE_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes")
 
 # The onboard binary flying the SITL run in real time (over memq:// in one process, and over
-# udpm between the two binaries): alone on the machine, so that neither falls behind the clock.
+# udpm between the two binaries): one at a time (a lock of their own), beside the other suites.
+# A loaded machine is part of what they test: a simulation that falls behind the wall clock
+# moves its stamps forward, and the onboard binary counts its overruns and flies on.
 add_executable(test_onboard_sitl test_onboard_sitl.cpp)
 target_link_libraries(test_onboard_sitl PRIVATE voxplore::onboard voxplore::sim_lcm voxplore::sim_eval voxplore::sim_world
                       GTest::gtest_main)
 target_compile_definitions(test_onboard_sitl PRIVATE VOXPLORE_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes")
 voxplore_set_warnings(test_onboard_sitl)
-gtest_discover_tests(test_onboard_sitl DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e RUN_SERIAL TRUE TIMEOUT 400)
+gtest_discover_tests(test_onboard_sitl DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e RESOURCE_LOCK realtime TIMEOUT 400)
 add_test(NAME onboard_two_processes_over_udpm
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/onboard/two_process.sh $<TARGET_FILE:voxplore-sim> $<TARGET_FILE:voxplore-onboard>
           ${CMAKE_CURRENT_BINARY_DIR}/onboard_two_process)
-set_tests_properties(onboard_two_processes_over_udpm PROPERTIES LABELS e2e RUN_SERIAL TRUE TIMEOUT 400 SKIP_RETURN_CODE 77)
+set_tests_properties(onboard_two_processes_over_udpm PROPERTIES LABELS e2e RESOURCE_LOCK realtime TIMEOUT 400 SKIP_RETURN_CODE 77)
 
 if(TARGET voxplore-map)  # the applications may be left out (-DVOXPLORE_BUILD_APPS=OFF)
   # voxplore-map on sequences the test renders and writes in the TUM and 7-Scenes layouts.
