@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(VOXPLORE_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(VOXPLORE_BUILD_E2E_TESTS "Build the real-time end-to-end flights of the onboard binary (label e2e)" ON)
 option(VOXPLORE_BUILD_BENCH "Build the benchmark executables" ON)
 option(VOXPLORE_BUILD_APPS "Build the applications" ON)
 option(VOXPLORE_FUZZ "Build the libFuzzer harnesses fuzz_<name> (clang; scripts/fuzz.sh)" OFF)

@@ -93,6 +93,7 @@ voxplore_add_test(test_observable_volume voxplore::sim_eval voxplore::sim_world)
 voxplore_add_test(test_exploration_run voxplore::sim_sitl voxplore::sim_world voxplore::sim_eval yaml-cpp)
 target_compile_definitions(test_exploration_run PRIVATE VOXPLORE_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes")
 
+if(VOXPLORE_BUILD_E2E_TESTS)
 # The onboard binary flying the SITL run in real time (over memq:// in one process, and over
 # udpm between the two binaries): one at a time (a lock of their own), beside the other suites.
 # A loaded machine is part of what they test: a simulation that falls behind the wall clock
@@ -107,6 +108,7 @@ add_test(NAME onboard_two_processes_over_udpm
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/onboard/two_process.sh $<TARGET_FILE:voxplore-sim> $<TARGET_FILE:voxplore-onboard>
           ${CMAKE_CURRENT_BINARY_DIR}/onboard_two_process)
 set_tests_properties(onboard_two_processes_over_udpm PROPERTIES LABELS e2e RESOURCE_LOCK realtime TIMEOUT 400 SKIP_RETURN_CODE 77)
+endif()
 
 if(TARGET voxplore-map)  # the applications may be left out (-DVOXPLORE_BUILD_APPS=OFF)
   # voxplore-map on sequences the test renders and writes in the TUM and 7-Scenes layouts.
