@@ -449,10 +449,17 @@ void OnboardCore::publishStatus(TimeNs t) {
     m.box_max_W_m[i] = config_.mapper.map.box_max_W[i];
   }
   {
-    std::lock_guard<std::mutex> lk(map_mutex_);
-    m.explored_m3 = mapper_.map().exploredVolume_m3();
-    m.occupied_m3 = static_cast<double>(mapper_.map().numOccupied()) * std::pow(mapper_.map().resolution(), 3);
-    m.frontier_voxels = static_cast<std::int64_t>(mapper_.map().numFrontiers());
+    // The control thread does not wait for a frame's integration: when the map is busy, the
+    // summary repeats the last figures.
+    std::unique_lock<std::mutex> lk(map_mutex_, std::try_to_lock);
+    if (lk.owns_lock()) {
+      summary_explored_m3_ = mapper_.map().exploredVolume_m3();
+      summary_occupied_m3_ = static_cast<double>(mapper_.map().numOccupied()) * std::pow(mapper_.map().resolution(), 3);
+      summary_frontiers_ = static_cast<std::int64_t>(mapper_.map().numFrontiers());
+    }
+    m.explored_m3 = summary_explored_m3_;
+    m.occupied_m3 = summary_occupied_m3_;
+    m.frontier_voxels = summary_frontiers_;
   }
   {
     std::lock_guard<std::mutex> lk(inputs_mutex_);

@@ -155,7 +155,9 @@ class OnboardCore {
   TimeNs next_status_t_ = 0;
   std::uint64_t transitions_published_ = 0;
   std::uint64_t safety_checked_version_ = 0;
-  TimeNs pending_plan_frame_t_ = -1;  ///< newest frame in the snapshot of the plan being flown next
+  TimeNs pending_plan_frame_t_ = -1;
+  double summary_explored_m3_ = 0.0, summary_occupied_m3_ = 0.0;  ///< the last map summary's figures
+  std::int64_t summary_frontiers_ = 0;  ///< newest frame in the snapshot of the plan being flown next
   bool mapping_stuck_ = false, planning_stuck_ = false;
 };
 
