@@ -39,24 +39,16 @@ void pushBounded(std::vector<double>& v, double x) {
 
 bool near(double a, double b) { return std::abs(a - b) <= 1e-6 * std::max(1.0, std::abs(b)); }
 
-/// Empty when the frame's camera is the configured one, else what differs.
-std::string cameraDifference(const CameraConfig& got, const CameraConfig& want) {
-  std::ostringstream os;
-  if (got.width_px != want.width_px || got.height_px != want.height_px)
-    os << got.width_px << " x " << got.height_px << " pixels instead of " << want.width_px << " x " << want.height_px;
-  else if (!near(got.fx_px, want.fx_px) || !near(got.fy_px, want.fy_px) || !near(got.cx_px, want.cx_px) ||
-           !near(got.cy_px, want.cy_px))
-    os << "intrinsics fx " << got.fx_px << " fy " << got.fy_px << " cx " << got.cx_px << " cy " << got.cy_px
-       << " instead of " << want.fx_px << " " << want.fy_px << " " << want.cx_px << " " << want.cy_px;
-  else if (!near(got.d_max_m, want.d_max_m) || !near(got.d_min_m, want.d_min_m))
-    os << "range " << got.d_min_m << " .. " << got.d_max_m << " m instead of " << want.d_min_m << " .. " << want.d_max_m;
-  else if (!near(got.distortion.k1, want.distortion.k1) || !near(got.distortion.k2, want.distortion.k2) ||
-           !near(got.distortion.p1, want.distortion.p1) || !near(got.distortion.p2, want.distortion.p2) ||
-           !near(got.distortion.k3, want.distortion.k3))
-    os << "another lens distortion";
-  else if ((got.T_BC.matrix() - want.T_BC.matrix()).cwiseAbs().maxCoeff() > 1e-6)
-    os << "another mount T_BC";
-  return os.str();
+/// True when the frame's camera is the configured one: size, intrinsics, range and lens within
+/// 1e-6 (relative), mount within 1e-6.
+bool sameCamera(const CameraConfig& got, const CameraConfig& want) {
+  return got.width_px == want.width_px && got.height_px == want.height_px && near(got.fx_px, want.fx_px) &&
+         near(got.fy_px, want.fy_px) && near(got.cx_px, want.cx_px) && near(got.cy_px, want.cy_px) &&
+         near(got.d_max_m, want.d_max_m) && near(got.d_min_m, want.d_min_m) &&
+         near(got.distortion.k1, want.distortion.k1) && near(got.distortion.k2, want.distortion.k2) &&
+         near(got.distortion.p1, want.distortion.p1) && near(got.distortion.p2, want.distortion.p2) &&
+         near(got.distortion.k3, want.distortion.k3) &&
+         (got.T_BC.matrix() - want.T_BC.matrix()).cwiseAbs().maxCoeff() <= 1e-6;
 }
 
 
@@ -188,8 +180,7 @@ std::size_t OnboardCore::mapStep(TimeNs t) {
         drop(std::string("no odometry at its stamp (") + poseMatchName(match) + ")");
         continue;
       }
-      const std::string cam = cameraDifference(p.frame.camera, config_.camera);
-      if (!cam.empty()) {
+      if (!sameCamera(p.frame.camera, config_.camera)) {
         drop("camera differs from the configured one");
         continue;
       }

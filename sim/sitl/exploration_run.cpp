@@ -308,7 +308,7 @@ struct ExplorationRun::Impl {
   /// collision sphere is within 5 cm of the scene underneath is a touchdown; it then holds
   /// there and reports "landed" (the simulated vehicle has no landing gear to stand on).
   FlatReference flightControllerReference(bool fresh, const FlatReference& want, const QuadrotorState& s) {
-    const double yaw = std::atan2(s.R_WB(1, 0), s.R_WB(0, 0));
+    const double yaw = yawOf(s.R_WB);
     const double r_m = params.collision_radius_m;
     const bool near_ground = quad.distanceToScene(s.p_W - Vec3(0, 0, 0.05), r_m + 0.1) <= r_m;
     const bool wants_down = want.p_W.z() < s.p_W.z() - 0.02 || want.v_W.z() < -0.05;

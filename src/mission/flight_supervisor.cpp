@@ -17,7 +17,6 @@ constexpr double kReturnRetry_s = 1.0;     ///< between return attempts
 constexpr double kAtStart_m = 0.2;         ///< closer to the start pose than this: land without a return path
 constexpr std::size_t kArrivalWindow = 4096;  ///< stamps kept to measure the sensor rates
 
-double yawOf(const Mat3& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
 std::string fmt(double x, int precision = 2) {
   std::ostringstream os;

@@ -16,7 +16,6 @@ namespace voxplore {
 namespace {
 
 
-double yawOf(const Mat3& R_WB) { return std::atan2(R_WB(1, 0), R_WB(0, 0)); }
 
 }  // namespace
 

@@ -5,6 +5,8 @@
 // optical frame (z along the optical axis, x right, y down).
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <string>
@@ -38,6 +40,10 @@ Transform orthonormalisedPose(const Transform& T, const char* what, double tol =
 
 /// Rotation of the camera optical frame in the FLU body frame (camera looking along x_B).
 Mat3 R_BC_optical();
+
+/// Heading of a body: the yaw of R_WB's x axis projected on the horizontal plane, from x_W
+/// towards y_W (bodyPose's yaw).
+inline double yawOf(const Mat3& R_WB) { return std::atan2(R_WB(1, 0), R_WB(0, 0)); }
 
 /// Pose of a body at p_W with Z-Y-X Euler angles: R_WB = Rz(yaw) * Ry(pitch) * Rx(roll).
 /// In FLU a positive pitch lowers the nose.
