@@ -38,6 +38,10 @@ int fuzzDataset(const std::uint8_t* data, std::size_t size);
 /// station's messages; the rest are the received bytes.
 int fuzzLcm(const std::uint8_t* data, std::size_t size);
 
+/// src/links/mavlink FrameParser: the first byte sets signing (optional, required) and an own
+/// address, the second the size of the reads; the rest is the received byte stream.
+int fuzzMavlink(const std::uint8_t* data, std::size_t size);
+
 /// Every harness, in the order above.
 const std::vector<HarnessInfo>& harnesses();
 

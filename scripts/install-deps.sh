@@ -4,6 +4,9 @@
 #
 #   scripts/install-deps.sh         what the build, the tests and the benchmarks need
 #   scripts/install-deps.sh fuzz    the same plus clang and libFuzzer (scripts/fuzz.sh)
+#
+# The interoperability tests' npm packages (exact versions in their package-lock.json) go into
+# project-local folders: tests/interop/mavlink/node_modules (node-mavlink).
 set -euo pipefail
 
 packages=(
@@ -23,6 +26,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # plots written by the simulator
   python3 python3-matplotlib python3-numpy
+  # interoperability tests against independent implementations from the npm registry
+  nodejs
 )
 
 case "${1:-}" in
@@ -40,13 +45,33 @@ done
 
 if [ "${#missing[@]}" -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages already installed"
-  exit 0
+else
+  echo "install-deps: installing ${#missing[@]} package(s): ${missing[*]}"
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  echo "install-deps: done"
 fi
 
-echo "install-deps: installing ${#missing[@]} package(s): ${missing[*]}"
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
-echo "install-deps: done"
+# npm comes with Node.js from some distributions and separately from Debian's.
+if ! command -v npm >/dev/null 2>&1; then
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get install -y -qq --no-install-recommends npm
+fi
+
+# The npm packages, when their lock file changed since the last install (a copy of it marks it).
+root="$(cd "$(dirname "$0")/.." && pwd)"
+for dir in "$root/tests/interop/mavlink"; do
+  stamp="$dir/node_modules/.voxplore-installed-lock.json"
+  if [ -f "$stamp" ] && cmp -s "$dir/package-lock.json" "$stamp"; then
+    echo "install-deps: npm packages of ${dir#$root/} already installed"
+    continue
+  fi
+  echo "install-deps: npm ci in ${dir#$root/}"
+  (cd "$dir" && npm ci --no-audit --no-fund --omit=peer --loglevel=error)
+  cp "$dir/package-lock.json" "$stamp"
+done

@@ -52,6 +52,16 @@ target_link_libraries(voxplore_sim_vehicle PUBLIC voxplore::core voxplore::recon
                       PRIVATE PkgConfig::ODE)
 voxplore_set_warnings(voxplore_sim_vehicle)
 
+# sim/vehicle — the emulated flight controllers (MAVLink: PX4 offboard, ArduCopter guided);
+# apart from the ODE quadrotor, so that their tests link neither ODE nor Embree.
+add_library(voxplore_sim_fc
+  vehicle/fc_emulator.cpp
+)
+add_library(voxplore::sim_fc ALIAS voxplore_sim_fc)
+target_include_directories(voxplore_sim_fc PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(voxplore_sim_fc PUBLIC voxplore::core voxplore::control voxplore::links)
+voxplore_set_warnings(voxplore_sim_fc)
+
 # sim/eval — observable volume, ground truth, reconstruction metrics, run outputs, reports.
 add_library(voxplore_sim_eval
   eval/ground_truth.cpp

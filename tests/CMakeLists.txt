@@ -33,6 +33,22 @@ voxplore_add_test(test_mission voxplore::mission)
 voxplore_add_test(test_flight_supervisor voxplore::mission)
 voxplore_add_test(test_odometry_buffer voxplore::core)
 voxplore_add_test(test_msgs voxplore::msgs)
+voxplore_add_test(test_mavlink voxplore::mavlink)
+voxplore_add_test(test_links voxplore::links)
+voxplore_add_test(test_fc_link voxplore::links voxplore::sim_fc)
+# The MAVLink codec against node-mavlink, an independent implementation (npm; installed into
+# tests/interop/mavlink/node_modules by scripts/install-deps.sh, versions pinned there).
+add_executable(mavlink_interop interop/mavlink/mavlink_interop.cpp)
+target_link_libraries(mavlink_interop PRIVATE voxplore::mavlink)
+voxplore_set_warnings(mavlink_interop)
+find_program(VOXPLORE_NODE node)
+if(NOT VOXPLORE_NODE)
+  set(VOXPLORE_NODE node)  # the test fails naming it: scripts/install-deps.sh installs Node.js
+endif()
+add_test(NAME mavlink_interop_node_mavlink
+  COMMAND ${VOXPLORE_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/interop/mavlink/interop.mjs $<TARGET_FILE:mavlink_interop>
+          ${CMAKE_CURRENT_BINARY_DIR}/mavlink_interop_work)
+set_tests_properties(mavlink_interop_node_mavlink PROPERTIES LABELS interop TIMEOUT 120)
 voxplore_add_test(test_onboard voxplore::onboard voxplore::sim_world yaml-cpp)
 target_compile_definitions(test_onboard PRIVATE VOXPLORE_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 voxplore_add_test(test_core_helpers voxplore::core)

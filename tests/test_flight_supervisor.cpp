@@ -30,7 +30,8 @@ struct Flight {
   TimeNs t = 0;
   Vec3 p_W = Vec3(0, 0, 0.1);  // on the ground
   double yaw = 0.0;
-  bool odometry = true, depth = true, link = true, link_ok = true, armed = true;
+  bool odometry = true, depth = true, link = true, link_ok = true, armed = true, in_control = true;
+  std::string mode = "OFFBOARD";
   double battery = 0.9;
   int planned = 2;
   int plan_delay_ms = 100;
@@ -74,6 +75,8 @@ struct Flight {
       v.link_ok = link_ok;
       v.armed = armed;
       v.battery_fraction = battery;
+      v.in_control = in_control;
+      v.mode = mode;
       s().onVehicle(t, v);
     }
     if (plan_req && t >= plan_at) {
@@ -215,6 +218,28 @@ TEST(FlightSupervisor, LinkLostStopsCommandingAtOnce) {
   f.tick();
   EXPECT_EQ(f.s().state(), FlightState::kAborted);
   EXPECT_EQ(f.s().reason(), "flight-controller link lost: commanding nothing");
+  EXPECT_FALSE(f.last.command);
+}
+
+TEST(FlightSupervisor, TakeOffWaitsForCompanionControlAndLeavingItStopsCommanding) {
+  Flight f;
+  f.cfg.auto_start = true;
+  f.in_control = false;  // armed, but not yet in OFFBOARD
+  f.mode = "POSCTL";
+  f.make();
+  for (int i = 0; i < 300; ++i) f.tick();
+  EXPECT_EQ(f.s().state(), FlightState::kPreflight);
+  EXPECT_TRUE(f.last.command);  // the hover setpoint streams meanwhile (PX4 needs it first)
+  f.in_control = true;
+  f.mode = "OFFBOARD";
+  f.tick();
+  EXPECT_EQ(f.s().state(), FlightState::kTakeoff);
+  ASSERT_TRUE(f.until(FlightState::kExplore, 60.0));
+  f.in_control = false;  // the pilot switches to position control
+  f.mode = "POSCTL";
+  f.tick();
+  EXPECT_EQ(f.s().state(), FlightState::kAborted);
+  EXPECT_EQ(f.s().reason(), "the flight controller left companion control for POSCTL (the pilot or its failsafe took over): commanding nothing");
   EXPECT_FALSE(f.last.command);
 }
 

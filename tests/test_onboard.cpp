@@ -132,7 +132,30 @@ TEST(OnboardConfig, ErrorsNameTheLineAndTheKey) {
   EXPECT_NE(configError("planner: splat\nvehicle:\n  radius_m: wide\n").find("line 3: radius_m = 'wide' is not a finite number"),
             std::string::npos);
   EXPECT_NE(configError("mission: {odometry_timeout_s: 0}").find("odometry_timeout_s"), std::string::npos);
-  EXPECT_NE(configError("link: mavlink").find("link 'mavlink' is not available"), std::string::npos);
+  EXPECT_NE(configError("link: can").find("link 'can' is unknown; known: lcm, mavlink"), std::string::npos);
+  EXPECT_NE(configError("link: mavlink\nmavlink: {autopilot: inav}").find("mavlink autopilot 'inav' is unknown"), std::string::npos);
+  EXPECT_NE(configError("link: mavlink\nmavlink: {baud: 12345}").find("mavlink.baud 12345 is not a standard rate"), std::string::npos);
+  EXPECT_NE(configError("link: mavlink\nmavlink: {sysid: 0}").find("mavlink.sysid 0 outside [1, 255]"), std::string::npos);
+  EXPECT_NE(configError("link: mavlink\nmavlink: {signing_key: abc}").find("64 hexadecimal digits"), std::string::npos);
+  EXPECT_NE(configError("link: mavlink\nmavlink: {require_signed: true}").find("require_signed without a signing key"),
+            std::string::npos);
+  EXPECT_NE(configError("link: mavlink\nmavlink: {transport: tcp}").find("mavlink.transport 'tcp' is unknown"), std::string::npos);
+  EXPECT_NE(configError("mavlink: {parity: even}").find("unknown mavlink setting 'parity'"), std::string::npos);
+  {
+    const OnboardConfig m = parseOnboardConfig(
+        "link: mavlink\nmavlink: {autopilot: ardupilot, transport: udp, bind_port: 14550, remote_port: 0, target_compid: 1,\n"
+        "  signing_key: '" + std::string(64, 'a') + "', require_signed: true, arm: false}\n",
+        "mavlink.yaml");
+    EXPECT_EQ(m.link, "mavlink");
+    EXPECT_EQ(m.mavlink.link.autopilot, links::Autopilot::kArduPilot);
+    EXPECT_EQ(m.mavlink.transport, "udp");
+    EXPECT_EQ(m.mavlink.udp.bind_port, 14550);
+    EXPECT_EQ(m.mavlink.udp.remote_port, 0);
+    ASSERT_TRUE(m.mavlink.link.signing_key.has_value());
+    EXPECT_EQ(m.mavlink.link.signing_key->secret[31], 0xAA);
+    EXPECT_TRUE(m.mavlink.link.require_signed);
+    EXPECT_FALSE(m.mavlink.link.arm);
+  }
   EXPECT_NE(configError("colour: red").find("unknown top-level setting 'colour'"), std::string::npos);
   EXPECT_NE(configError("map: {box_min_m: [0, 0, 0], box_max_m: [0.5, 5, 5]}").find("geofence"), std::string::npos);
   EXPECT_NE(configError("camera: {tilt_rad: 2}").find("camera.tilt_rad"), std::string::npos);

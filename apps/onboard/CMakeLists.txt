@@ -5,7 +5,7 @@ add_library(voxplore_onboard STATIC onboard_config.cpp onboard_core.cpp onboard_
 add_library(voxplore::onboard ALIAS voxplore_onboard)
 target_include_directories(voxplore_onboard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(voxplore_onboard PUBLIC voxplore::msgs voxplore::mission voxplore::planning voxplore::recon
-                      voxplore_app_common)
+                      voxplore_app_common voxplore::links)
 voxplore_set_warnings(voxplore_onboard)
 
 add_executable(voxplore-onboard main.cpp)

@@ -13,8 +13,17 @@ namespace voxplore::onboard {
 using namespace yaml_fields;
 
 void OnboardConfig::validate() const {
-  if (link != "lcm")
-    throw InvalidArgument("onboard: link '" + link + "' is not available in this build; known: lcm");
+  if (link != "lcm" && link != "mavlink") throw InvalidArgument("onboard: link '" + link + "' is unknown; known: lcm, mavlink");
+  if (link == "mavlink") {
+    if (mavlink.transport != "serial" && mavlink.transport != "udp")
+      throw InvalidArgument("onboard: mavlink.transport '" + mavlink.transport + "' is unknown; known: serial, udp");
+    if (mavlink.transport == "serial" && mavlink.serial.device.empty()) throw InvalidArgument("onboard: mavlink.device is empty");
+    if (mavlink.transport == "serial" && links::SerialTransport::speedOf(mavlink.serial.baud) == 0)
+      throw InvalidArgument("onboard: mavlink.baud " + std::to_string(mavlink.serial.baud) + " is not a standard rate");
+    requireInRange("onboard", "mavlink.bind_port", mavlink.udp.bind_port, 0, 65535, "");
+    requireInRange("onboard", "mavlink.remote_port", mavlink.udp.remote_port, 0, 65535, "");
+    mavlink.link.validate();
+  }
   if (lcm_url.empty() || lcm_url.size() > 1024) throw InvalidArgument("onboard: lcm_url is empty or longer than 1024 characters");
   camera.validate();
   mapper.validate();
@@ -39,6 +48,12 @@ template <class F>
 void eachKey(const std::string& name, const YAML::Node& n, const std::string& what, F&& f) {
   requireMap(name, n, what);
   for (auto it = n.begin(); it != n.end(); ++it) f(keyOf(name, it), it->second, it->first);
+}
+
+long long requireByte(const std::string& name, const YAML::Node& x, const std::string& k) {
+  const long long i = integer(name, x, k);
+  if (i < 0 || i > 255) fail(name, x, "mavlink." + k + " " + std::to_string(i) + " outside [0, 255]");
+  return i;
 }
 
 [[noreturn]] void unknown(const std::string& name, const YAML::Node& key, const std::string& section,
@@ -155,6 +170,56 @@ OnboardConfig parseOnboardConfig(const std::string& text_in, const std::string& 
                        "return_attempts, min_odometry_rate_hz, min_depth_rate_hz, seed, planner_budget_s, "
                        "planner_iterations, max_failed_iterations, planning_margin_voxels, tracking_margin_m");
         });
+      } else if (key == "mavlink") {
+        eachKey(name, v, key, [&](const std::string& k, const YAML::Node& x, const YAML::Node& kk) {
+          OnboardMavlink& m = c.mavlink;
+          auto id = [&](const std::string& what) {
+            const long long i = integer(name, x, what);
+            if (i < 1 || i > 255) fail(name, x, "mavlink." + what + " " + std::to_string(i) + " outside [1, 255]");
+            return static_cast<std::uint8_t>(i);
+          };
+          if (k == "autopilot") {
+            const std::string a = text(name, x, k);
+            if (a == "px4") m.link.autopilot = links::Autopilot::kPx4;
+            else if (a == "ardupilot") m.link.autopilot = links::Autopilot::kArduPilot;
+            else fail(name, x, "mavlink autopilot '" + a + "' is unknown; known: px4, ardupilot");
+          } else if (k == "transport") m.transport = text(name, x, k);
+          else if (k == "device") m.serial.device = text(name, x, k);
+          else if (k == "baud") m.serial.baud = static_cast<int>(integer(name, x, k));
+          else if (k == "bind_host") m.udp.bind_host = text(name, x, k);
+          else if (k == "bind_port") m.udp.bind_port = static_cast<int>(integer(name, x, k));
+          else if (k == "remote_host") m.udp.remote_host = text(name, x, k);
+          else if (k == "remote_port") m.udp.remote_port = static_cast<int>(integer(name, x, k));
+          else if (k == "sysid") m.link.sysid = id(k);
+          else if (k == "compid") m.link.compid = id(k);
+          else if (k == "target_sysid") m.link.target_sysid = id(k);
+          else if (k == "target_compid") m.link.target_compid = id(k);
+          else if (k == "request_mode") m.link.request_mode = boolean(name, x, k);
+          else if (k == "arm") m.link.arm = boolean(name, x, k);
+          else if (k == "setpoint_warmup_s") m.link.setpoint_warmup_s = number(name, x, k);
+          else if (k == "setpoint_rate_hz") m.link.setpoint_rate_hz = number(name, x, k);
+          else if (k == "link_timeout_s") m.link.link_timeout_s = number(name, x, k);
+          else if (k == "command_timeout_s") m.link.command_timeout_s = number(name, x, k);
+          else if (k == "command_attempts") m.link.command_attempts = static_cast<int>(integer(name, x, k));
+          else if (k == "max_thrust_n") m.link.max_thrust_n = number(name, x, k);
+          else if (k == "takeoff_height_m") m.link.takeoff_height_m = number(name, x, k);
+          else if (k == "send_odometry") m.send_odometry = boolean(name, x, k);
+          else if (k == "require_signed") m.link.require_signed = boolean(name, x, k);
+          else if (k == "signing_link_id") m.link.signing_link_id = static_cast<std::uint8_t>(requireByte(name, x, k));
+          else if (k == "signing_key") {
+            const std::string hex = text(name, x, k);
+            mavlink::SigningKey key;
+            if (hex.size() != 64 || hex.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos)
+              fail(name, x, "mavlink signing_key must be 64 hexadecimal digits (32 bytes)");
+            for (std::size_t i = 0; i < 32; ++i) key.secret[i] = static_cast<std::uint8_t>(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
+            m.link.signing_key = key;
+          } else
+            unknown(name, kk, "mavlink", k,
+                    "autopilot, transport, device, baud, bind_host, bind_port, remote_host, remote_port, sysid, compid, "
+                    "target_sysid, target_compid, request_mode, arm, setpoint_warmup_s, setpoint_rate_hz, link_timeout_s, "
+                    "command_timeout_s, command_attempts, max_thrust_n, takeoff_height_m, send_odometry, signing_key, "
+                    "require_signed, signing_link_id");
+        });
       } else if (key == "time_matching") {
         eachKey(name, v, key, [&](const std::string& k, const YAML::Node& x, const YAML::Node& kk) {
           if (k == "max_gap_s") c.odometry.max_gap_s = number(name, x, k);
@@ -166,7 +231,7 @@ OnboardConfig parseOnboardConfig(const std::string& text_in, const std::string& 
         unknown(name, kn, "top-level", key,
                 "lcm_url, link, planner, planner_params, control_rate_hz, status_rate_hz, depth_wait_s, depth_queue, "
                 "reconstruction, reconstruction_period_s, reconstruction_voxel_m, watchdog_s, planner_grace_s, camera, "
-                "map, vehicle, mission, time_matching");
+                "map, vehicle, mission, mavlink, time_matching");
       }
     });
   }

@@ -8,6 +8,8 @@
 
 #include "voxplore/core/camera.hpp"
 #include "voxplore/core/mapper.hpp"
+#include "voxplore/links/byte_transport.hpp"
+#include "voxplore/links/mavlink_link.hpp"
 #include "voxplore/core/odometry_buffer.hpp"
 #include "voxplore/mission/flight_supervisor.hpp"
 #include "voxplore/planning/exploration_planner.hpp"
@@ -15,14 +17,26 @@
 
 namespace voxplore::onboard {
 
+/// The MAVLink flight-controller link (link: mavlink).
+struct OnboardMavlink {
+  std::string transport = "serial";  ///< "serial" or "udp"
+  links::SerialSettings serial{"/dev/ttyACM0", 921600, true, 0.5};
+  links::UdpSettings udp;             ///< PX4 SITL's offboard ports by default
+  links::MavlinkLinkConfig link;
+  bool send_odometry = true;          ///< our odometry to the flight controller as external vision
+};
+
 struct OnboardConfig {
   /// LCM provider: loopback multicast that stays on the host by default (ttl=0), with a
   /// 4 MB receive buffer (a depth frame is a train of datagrams; the kernel's default of about
   /// 200 kB drops a third of them at 20 Hz).
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
   /// The flight-controller link. "lcm": vehicle state in on VOXPLORE_VEHICLE, references out
-  /// on VOXPLORE_REFERENCE (the simulator's stand-in for the flight controller).
+  /// on VOXPLORE_REFERENCE (the simulator's stand-in for the flight controller). "mavlink":
+  /// MAVLink v2 to PX4 or ArduPilot (`mavlink`); the vehicle state is then published on
+  /// VOXPLORE_VEHICLE and the references still go out on VOXPLORE_REFERENCE, for observers.
   std::string link = "lcm";
+  OnboardMavlink mavlink;
   CameraConfig camera = CameraConfig::flybo();  ///< T_BC from camera.mount_m and camera.tilt_rad
   MapperConfig mapper;                          ///< box, resolution, distance field, pixel policy
   FlightSupervisorConfig mission;               ///< the full mission (its geofence is the map box)

@@ -140,6 +140,8 @@ void OnboardCore::onMessage(const std::string& channel, const void* data, int si
     v.armed = m.armed;
     v.landed = m.landed;
     v.battery_fraction = std::isfinite(m.battery_fraction) && m.battery_fraction <= 1.0 ? m.battery_fraction : -1.0;
+    v.in_control = m.offboard;
+    v.mode = m.mode;
     vehicle_ = std::make_pair(t_rx, v);
   } else if (channel == msgs::kCommandChannel) {
     vm::operator_command_t m;

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <ctime>
 
 #include "voxplore/core/error.hpp"
@@ -32,8 +33,18 @@ OnboardRuntime::OnboardRuntime(const OnboardConfig& config, lcm::LCM& lcm, bool 
     log_ = std::make_unique<lcm::LogFile>(record_path, "w");
     if (!log_->good()) throw Error("cannot create the LCM log " + record_path);
   }
+  if (config_.link == "mavlink") {
+    if (config_.mavlink.transport == "udp") transport_ = std::make_unique<links::UdpTransport>(config_.mavlink.udp);
+    else transport_ = std::make_unique<links::SerialTransport>(config_.mavlink.serial);
+    mavlink_ = std::make_unique<links::MavlinkLink>(config_.mavlink.link, *transport_, monotonicNow);
+  }
   core_ = std::make_unique<OnboardCore>(
-      config_, [this](const char* ch, const std::vector<std::uint8_t>& b) { publish(ch, b); }, monotonicNow);
+      config_,
+      [this](const char* ch, const std::vector<std::uint8_t>& b) {
+        publish(ch, b);
+        if (mavlink_ && std::strcmp(ch, msgs::kReferenceChannel) == 0) toFlightController(b);
+      },
+      monotonicNow);
   for (const char* ch : kInputs) subscriptions_.push_back(lcm_.subscribe(ch, &OnboardRuntime::handle, this));
 }
 
@@ -58,7 +69,57 @@ void OnboardRuntime::handle(const lcm::ReceiveBuffer* rbuf, const std::string& c
   if (rbuf->data_size > static_cast<std::uint32_t>(INT32_MAX)) return;
   const int size = static_cast<int>(rbuf->data_size);
   record(channel, rbuf->data, size);
+  if (mavlink_ && channel == msgs::kVehicleChannel) return;  // our own publication: the link is the source
   core_->onMessage(channel, rbuf->data, size, monotonicNow());
+  if (mavlink_ && config_.mavlink.send_odometry && channel == msgs::kOdometryChannel) {
+    vm::odometry_t m;
+    msgs::Odometry o;
+    std::string why;
+    if (msgs::decode(rbuf->data, size, &m, &why) && msgs::fromMessage(m, &o, &why) && o.estimator_status == 0)
+      mavlink_->sendOdometry(o.stamp_ns, o.T_WB, o.v_W, o.omega_B);
+  }
+}
+
+void OnboardRuntime::toFlightController(const std::vector<std::uint8_t>& bytes) {
+  vm::reference_t m;
+  msgs::Reference r;
+  std::string why;
+  links::FcTarget target;  // kNone unless the reference says what to fly
+  if (msgs::decode(bytes.data(), static_cast<int>(bytes.size()), &m, &why)) {
+    if (m.kind == vm::reference_t::KIND_POSITION || m.kind == vm::reference_t::KIND_VELOCITY) {
+      if (msgs::fromMessage(m, &r, &why)) {
+        target.kind = m.kind == vm::reference_t::KIND_POSITION ? links::FcTarget::Kind::kPosition : links::FcTarget::Kind::kVelocity;
+        target.p_W = r.flat.p_W;
+        target.v_W = r.flat.v_W;
+        target.a_W = r.flat.a_W;
+        target.yaw_rad = r.flat.yaw_rad;
+        target.yaw_rate_radps = r.flat.yaw_rate_radps;
+      }
+    }
+  }
+  const TimeNs now = monotonicNow();
+  mavlink_->tick(now, target);
+  const links::FcState s = mavlink_->state();
+  if (m.mission_state == "LANDED" && s.armed && !disarm_asked_) {
+    mavlink_->requestDisarm();
+    disarm_asked_ = true;
+  }
+  // The link's state as the contract's vehicle state: into the core, and out for observers.
+  vm::vehicle_state_t v;
+  v.header = msgs::header(now, vehicle_seq_++, "");
+  v.armed = s.armed;
+  v.offboard = s.in_control;
+  v.landed = s.landed;
+  v.mode = s.mode;
+  v.battery_voltage_v = s.battery_voltage_v;
+  v.battery_fraction = s.battery_fraction;
+  v.link_ok = s.link_ok;
+  v.link_age_s = s.link_age_s;
+  v.link = "mavlink";
+  std::vector<std::uint8_t> b(static_cast<std::size_t>(v.getEncodedSize()));
+  v.encode(b.data(), 0, static_cast<int>(b.size()));
+  core_->onMessage(msgs::kVehicleChannel, b.data(), static_cast<int>(b.size()), now);
+  publish(msgs::kVehicleChannel, b);
 }
 
 void OnboardRuntime::publish(const char* channel, const std::vector<std::uint8_t>& bytes) {
@@ -89,6 +150,11 @@ void OnboardRuntime::start() {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   });
+  // The flight controller's bytes (link: mavlink).
+  if (mavlink_)
+    threads_.emplace_back([this] {
+      while (running_) mavlink_->receive(0.02);
+    });
   // Planning: one request at a time, on a snapshot of the map.
   threads_.emplace_back([this] {
     while (running_) {
@@ -125,6 +191,8 @@ void OnboardRuntime::stop() {
   std::vector<std::uint8_t> b(static_cast<std::size_t>(r.getEncodedSize()));
   r.encode(b.data(), 0, static_cast<int>(b.size()));
   publish(msgs::kReferenceChannel, b);
+  // PX4 hears nothing more (its offboard-loss failsafe holds); ArduPilot gets one last hold.
+  if (mavlink_) toFlightController(b);
 }
 
 ReplayResult replayLog(const OnboardConfig& config, const std::string& log_path, const std::string& out_dir) {

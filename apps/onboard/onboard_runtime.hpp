@@ -12,6 +12,8 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "onboard_core.hpp"
+#include "voxplore/links/byte_transport.hpp"
+#include "voxplore/links/mavlink_link.hpp"
 
 namespace voxplore::onboard {
 
@@ -24,8 +26,9 @@ class OnboardRuntime {
   /// Subscribes on `lcm` (which must outlive this object). With `dispatch`, a thread of its
   /// own calls lcm.handleTimeout(); without, the caller dispatches (several users of one
   /// memq:// instance in one process). With `record_path`, every message received and
-  /// published is written to that LCM log (lcm-logplayer reads it). Throws Error when the log
-  /// cannot be created.
+  /// published is written to that LCM log (lcm-logplayer reads it). With link: mavlink it opens
+  /// the serial port or binds the UDP port. Throws Error when the log cannot be created or the
+  /// UDP port cannot be bound (a serial port that is not there yet is retried).
   OnboardRuntime(const OnboardConfig& config, lcm::LCM& lcm, bool dispatch, const std::string& record_path = "");
   ~OnboardRuntime();
   OnboardRuntime(const OnboardRuntime&) = delete;
@@ -38,11 +41,16 @@ class OnboardRuntime {
   bool running() const { return running_; }
 
   OnboardCore& core() { return *core_; }
+  /// The MAVLink link (link: mavlink), or null.
+  const links::MavlinkLink* mavlinkLink() const { return mavlink_.get(); }
 
  private:
   void handle(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void publish(const char* channel, const std::vector<std::uint8_t>& bytes);
   void record(const std::string& channel, const void* data, int size);
+  /// link: mavlink — a reference the core published, to the flight controller, and the link's
+  /// state back into the core (and out on VOXPLORE_VEHICLE).
+  void toFlightController(const std::vector<std::uint8_t>& reference_bytes);
 
   OnboardConfig config_;
   lcm::LCM& lcm_;
@@ -54,6 +62,10 @@ class OnboardRuntime {
   std::int64_t log_events_ = 0;
   std::atomic<bool> running_{false};
   std::vector<std::thread> threads_;
+  std::unique_ptr<links::ByteTransport> transport_;
+  std::unique_ptr<links::MavlinkLink> mavlink_;
+  std::int64_t vehicle_seq_ = 0;
+  bool disarm_asked_ = false;
 };
 
 /// The result of a replay.

@@ -406,6 +406,12 @@ bool FlightSupervisor::checkFailsafes(TimeNs t) {
     else enter(t, FlightState::kAborted, "the flight controller disarmed the vehicle: commanding nothing");
     return true;
   }
+  if (!vehicle_.in_control) {
+    enter(t, FlightState::kAborted,
+          "the flight controller left companion control" + (vehicle_.mode.empty() ? std::string() : " for " + vehicle_.mode) +
+              " (the pilot or its failsafe took over): commanding nothing");
+    return true;
+  }
   const bool battery_known = vehicle_.battery_fraction >= 0.0;
   if (battery_known && vehicle_.battery_fraction < config_.battery_land_fraction && state_ != FlightState::kLand) {
     beginLand(t, "battery at " + fmt(100 * vehicle_.battery_fraction, 0) + " %, below " +
@@ -531,7 +537,7 @@ FlightOutput FlightSupervisor::update(TimeNs t) {
   bool near_ground = false;
   switch (state_) {
     case FlightState::kPreflight: {
-      if ((start_requested_ || config_.auto_start) && vehicle_.armed && preflightProblems(t).empty()) {
+      if ((start_requested_ || config_.auto_start) && vehicle_.armed && vehicle_.in_control && preflightProblems(t).empty()) {
         beginTakeoff(t);
         if (state_ == FlightState::kTakeoff) {
           ref = trajectoryReference(t);

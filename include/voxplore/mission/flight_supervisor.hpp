@@ -97,6 +97,10 @@ struct VehicleStatus {
   bool armed = false;
   bool landed = false;    ///< its land detector
   double battery_fraction = -1.0;  ///< [0, 1]; negative: unknown
+  /// It flies the companion's setpoints (PX4 OFFBOARD, ArduPilot GUIDED, the stand-in always).
+  /// Leaving that mode in flight is the pilot (or its own failsafe) taking over.
+  bool in_control = true;
+  std::string mode;       ///< its mode's name, for the messages
 };
 
 struct FlightTransition {

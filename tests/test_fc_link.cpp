@@ -1,0 +1,312 @@
+// The MAVLink flight-controller link (src/links/mavlink_link) against the emulated flight
+// controllers (sim/vehicle/fc_emulator), on simulated time over an in-memory byte pipe, with a
+// kinematic vehicle that moves toward what the flight controller flies: PX4's offboard
+// sequence (no mode request before the setpoint stream is established; OFFBOARD, arming,
+// climbing to the target), the pilot leaving OFFBOARD, a lost companion (the emulator's
+// offboard-loss timeout), ArduCopter's guided sequence with its take-off and the explicit
+// hold, a refused command reported and not retried, unanswered commands retried with
+// incrementing confirmation, TIMESYNC's offset, and the frame conversions.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <deque>
+#include <memory>
+
+#include "sim/vehicle/fc_emulator.hpp"
+#include "voxplore/core/error.hpp"
+#include "voxplore/links/mavlink/messages.hpp"
+#include "voxplore/links/mavlink_link.hpp"
+
+using namespace voxplore;
+using namespace voxplore::links;
+using voxplore::sim::FcEmulator;
+using voxplore::sim::FcEmulatorConfig;
+using voxplore::sim::FcVehicle;
+
+namespace {
+
+/// One direction of bytes, and the link's end of the pipe (the test carries the other end).
+class PipeEnd final : public ByteTransport {
+ public:
+  std::deque<std::uint8_t> in, out;
+  bool cut = false;  ///< the cable is pulled: nothing passes
+  bool write(const std::uint8_t* d, std::size_t n) override {
+    if (!cut) out.insert(out.end(), d, d + n);
+    return true;
+  }
+  std::size_t read(std::uint8_t* b, std::size_t cap, double) override {
+    std::size_t n = 0;
+    while (n < cap && !in.empty()) {
+      b[n++] = in.front();
+      in.pop_front();
+    }
+    return n;
+  }
+  bool isOpen() const override { return true; }
+  std::string describe() const override { return "pipe"; }
+  std::string lastError() const override { return ""; }
+  std::uint64_t reopenCount() const override { return 0; }
+};
+
+/// The companion's link, the emulator and a vehicle that goes where the emulator says at up
+/// to 1 m/s, stepped at 50 Hz.
+struct Bench {
+  TimeNs t = 0;
+  PipeEnd pipe;
+  std::unique_ptr<MavlinkLink> link;
+  FcEmulator fc;
+  FcVehicle vehicle;
+  bool companion_alive = true;
+  std::vector<std::pair<TimeNs, bool>> setpoint_log;  ///< (t, sent this tick)
+
+  Bench(Autopilot a, MavlinkLinkConfig lc = {}, FcEmulatorConfig fcfg = {})
+      : fc([&] {
+          fcfg.personality = a;
+          return fcfg;
+        }()) {
+    lc.autopilot = a;
+    link = std::make_unique<MavlinkLink>(lc, pipe, [this] { return t; });
+  }
+
+  void step(const FcTarget& target) {
+    t += 20'000'000;
+    if (companion_alive) {
+      link->receive(0.0);
+      link->tick(t, target);
+    }
+    std::vector<std::uint8_t> bytes(pipe.out.begin(), pipe.out.end());
+    pipe.out.clear();
+    fc.receive(t, bytes.data(), bytes.size());
+    const auto back = fc.step(t, vehicle);
+    if (!pipe.cut) pipe.in.insert(pipe.in.end(), back.begin(), back.end());
+    // The vehicle: toward the flight controller's reference at up to 1 m/s.
+    const sim::FcOutput o = fc.output();
+    if (o.motors && !o.attitude) {
+      const Vec3 d = o.flat.p_W - vehicle.p_W;
+      const double most = 1.0 * 0.02;
+      const Vec3 move = d.norm() > most ? Vec3(d.normalized() * most) : d;
+      vehicle.p_W += move;
+      vehicle.v_W = move / 0.02;
+      if (vehicle.p_W.z() < 0.0) vehicle.p_W.z() = 0.0;
+      vehicle.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(o.flat.yaw_rad, Vec3::UnitZ()));
+    } else {
+      vehicle.v_W.setZero();
+    }
+    vehicle.on_ground = vehicle.p_W.z() < 0.02;
+  }
+  void run(double seconds, const FcTarget& target) {
+    for (int i = 0; i < int(std::lround(seconds * 50)); ++i) step(target);
+  }
+  int commandsOf(std::uint16_t id) const {
+    int n = 0;
+    for (const auto& c : fc.commands()) n += c.command == id;
+    return n;
+  }
+};
+
+FcTarget positionAt(const Vec3& p_W, double yaw = 0.0) {
+  FcTarget t;
+  t.kind = FcTarget::Kind::kPosition;
+  t.p_W = p_W;
+  t.yaw_rad = yaw;
+  return t;
+}
+
+}  // namespace
+
+TEST(MavlinkLinkFrames, WorldAndBodyTurnIntoNedAndFrdAndBack) {
+  EXPECT_EQ(MavlinkLink::toNed(Vec3(1, 2, 3)), Vec3(1, -2, -3));
+  EXPECT_EQ(MavlinkLink::fromNed(MavlinkLink::toNed(Vec3(0.5, -7, 2))), Vec3(0.5, -7, 2));
+  // A vehicle in W turned 30° to the left (yaw +30°) has a heading of -30° in NED.
+  const Eigen::Quaterniond q_WB(Eigen::AngleAxisd(M_PI / 6, Vec3::UnitZ()));
+  const Eigen::Quaterniond q_NF = MavlinkLink::toNed(q_WB);
+  const Vec3 nose_N = q_NF * Vec3::UnitX();
+  EXPECT_NEAR(std::atan2(nose_N.y(), nose_N.x()), -M_PI / 6, 1e-12);
+  EXPECT_NEAR(MavlinkLink::yawToNed(M_PI / 6), -M_PI / 6, 1e-15);
+  // FRD body's down axis points along NED's down when level.
+  EXPECT_NEAR((q_NF * Vec3::UnitZ() - Vec3::UnitZ()).norm(), 0.0, 1e-12);
+  EXPECT_EQ(MavlinkLink::px4Mode(6), 0x00060000u);
+  EXPECT_EQ(MavlinkLink::px4Mode(4, 3), 0x03040000u);
+  EXPECT_EQ(MavlinkLink::modeName(Autopilot::kPx4, 0x03040000u), "AUTO.LOITER");
+  EXPECT_EQ(MavlinkLink::modeName(Autopilot::kArduPilot, 4), "GUIDED");
+}
+
+TEST(MavlinkLinkPx4, OffboardIsRequestedOnlyOnceTheStreamIsEstablishedThenArmsAndFlies) {
+  Bench b(Autopilot::kPx4);
+  const FcTarget target = positionAt(Vec3(0.0, 0.0, 1.0), 0.5);
+  b.run(0.5, FcTarget{});  // heartbeats only
+  EXPECT_EQ(b.fc.setpointsReceived(), 0u);
+  EXPECT_EQ(b.commandsOf(mavlink::mav_cmd::kDoSetMode), 0);
+  const TimeNs stream_start = b.t + 20'000'000;
+  b.run(12.0, target);
+  ASSERT_GE(b.commandsOf(mavlink::mav_cmd::kDoSetMode), 1);
+  TimeNs first_mode = -1;
+  for (const auto& c : b.fc.commands())
+    if (c.command == mavlink::mav_cmd::kDoSetMode) {
+      first_mode = c.t;
+      EXPECT_EQ(c.result, mavlink::mav_result::kAccepted);  // never refused for a missing stream
+      break;
+    }
+  EXPECT_GE(secondsBetween(stream_start, first_mode), 1.0);
+  EXPECT_EQ(b.commandsOf(mavlink::mav_cmd::kDoSetMode), 1);
+  EXPECT_TRUE(b.fc.inCompanionMode()) << b.fc.modeName();
+  EXPECT_TRUE(b.fc.armed());
+  const FcState s = b.link->state();
+  EXPECT_TRUE(s.link_ok);
+  EXPECT_TRUE(s.in_control);
+  EXPECT_TRUE(s.armed);
+  EXPECT_EQ(s.mode, "OFFBOARD");
+  EXPECT_EQ(s.problem, "");
+  EXPECT_FALSE(s.landed);
+  EXPECT_NEAR(b.vehicle.p_W.z(), 1.0, 1e-6);
+  EXPECT_NEAR(b.fc.output().flat.yaw_rad, 0.5, 1e-6);
+  // The flight controller's own estimate comes back in W.
+  EXPECT_TRUE(s.have_pose);
+  EXPECT_NEAR((s.p_W - b.vehicle.p_W).norm(), 0.0, 1e-3);
+  EXPECT_GT(s.battery_fraction, 0.99);
+  // TIMESYNC found the emulator's clock 5 s ahead. The bench answers at once but the answer is
+  // read a step (20 ms) later: the midpoint rule is off by half that asymmetry.
+  EXPECT_TRUE(s.timesync_valid);
+  EXPECT_NEAR(s.timesync_rtt_s, 0.02, 1e-9);
+  EXPECT_NEAR(s.clock_offset_s, 5.0 - 0.01, 1e-6);
+  EXPECT_EQ(s.parser.bad_checksums, 0u);
+  EXPECT_EQ(s.frames_lost, 0u);
+  EXPECT_GT(b.fc.companionHeartbeats(), 10u);
+}
+
+TEST(MavlinkLinkPx4, APilotLeavingOffboardStopsTheCommanding) {
+  Bench b(Autopilot::kPx4);
+  const FcTarget target = positionAt(Vec3(0.0, 0.0, 1.0));
+  b.run(8.0, target);
+  ASSERT_TRUE(b.fc.inCompanionMode());
+  b.fc.pilotSetsMode(MavlinkLink::px4Mode(3));  // POSCTL on the RC
+  b.run(2.0, target);
+  const std::uint64_t setpoints = b.fc.setpointsReceived();
+  const int mode_requests = b.commandsOf(mavlink::mav_cmd::kDoSetMode);
+  b.run(5.0, target);
+  EXPECT_EQ(b.fc.setpointsReceived(), setpoints);  // nothing more streamed
+  EXPECT_EQ(b.commandsOf(mavlink::mav_cmd::kDoSetMode), mode_requests);  // and OFFBOARD not asked for again
+  const FcState s = b.link->state();
+  EXPECT_TRUE(s.left_control);
+  EXPECT_FALSE(s.in_control);
+  EXPECT_EQ(s.mode, "POSCTL");
+  EXPECT_NE(s.problem.find("left OFFBOARD for POSCTL"), std::string::npos) << s.problem;
+}
+
+TEST(MavlinkLinkPx4, ALostCompanionMakesTheFlightControllerHoldWithinItsLossTimeout) {
+  Bench b(Autopilot::kPx4);
+  b.run(8.0, positionAt(Vec3(0.0, 0.0, 1.0)));
+  ASSERT_TRUE(b.fc.inCompanionMode());
+  b.run(1.0, positionAt(Vec3(1.0, 0.0, 1.0)));
+  b.companion_alive = false;  // the onboard process is killed
+  const TimeNs killed = b.t;
+  TimeNs left = -1;
+  for (int i = 0; i < 200 && left < 0; ++i) {
+    b.step(FcTarget{});
+    if (!b.fc.inCompanionMode()) left = b.t;
+  }
+  ASSERT_GE(left, 0);
+  EXPECT_LE(secondsBetween(killed, left), 1.0 + 0.04);  // COM_OF_LOSS_T = 1 s, 50 Hz steps
+  EXPECT_GE(secondsBetween(killed, left), 1.0);
+  EXPECT_EQ(b.fc.modeName(), "AUTO.LOITER");
+  EXPECT_EQ(b.fc.offboardLosses(), 1u);
+  const Vec3 at_loss = b.vehicle.p_W;
+  b.run(3.0, FcTarget{});
+  EXPECT_NEAR((b.vehicle.p_W - at_loss).norm(), 0.0, 0.03);  // holding
+  EXPECT_TRUE(b.fc.armed());
+}
+
+TEST(MavlinkLinkPx4, StoppingTheCommandsLetsTheFailsafeTakeOver) {
+  Bench b(Autopilot::kPx4);
+  b.run(8.0, positionAt(Vec3(0.0, 0.0, 1.0)));
+  ASSERT_TRUE(b.fc.inCompanionMode());
+  const std::uint64_t before = b.fc.setpointsReceived();
+  b.run(3.0, FcTarget{});  // the mission commands nothing: PX4 gets nothing
+  EXPECT_EQ(b.fc.setpointsReceived(), before);
+  EXPECT_EQ(b.fc.modeName(), "AUTO.LOITER");
+  EXPECT_TRUE(b.link->state().left_control);
+}
+
+TEST(MavlinkLinkArduPilot, GuidedArmsTakesOffFollowsAndHoldsExplicitly) {
+  Bench b(Autopilot::kArduPilot);
+  b.run(10.0, positionAt(Vec3(0.0, 0.0, 1.0)));
+  EXPECT_TRUE(b.fc.inCompanionMode()) << b.fc.modeName();
+  EXPECT_TRUE(b.fc.armed());
+  EXPECT_EQ(b.commandsOf(mavlink::mav_cmd::kNavTakeoff), 1);
+  EXPECT_NEAR(b.vehicle.p_W.z(), 1.0, 0.02);
+  b.run(6.0, positionAt(Vec3(2.0, 1.0, 1.5)));
+  EXPECT_NEAR((b.vehicle.p_W - Vec3(2.0, 1.0, 1.5)).norm(), 0.0, 1e-3);
+  // A fault: the mission commands nothing. GUIDED would keep the last target for ever; the
+  // link holds where the vehicle is.
+  b.run(0.5, positionAt(Vec3(5.0, 1.0, 1.5)));
+  const std::uint64_t before = b.fc.setpointsReceived();
+  b.run(0.1, FcTarget{});
+  const Vec3 at_fault = b.vehicle.p_W;
+  b.run(4.0, FcTarget{});
+  EXPECT_GT(b.fc.setpointsReceived(), before + 80);  // the hold is streamed (25 Hz)
+  EXPECT_LT((b.vehicle.p_W - at_fault).norm(), 0.1);
+  EXPECT_GT(b.vehicle.p_W.x(), 2.2);  // it had left for x = 5 and stopped on the way
+  EXPECT_LT(b.vehicle.p_W.x(), 3.0);
+  EXPECT_EQ(b.link->state().mode, "GUIDED");
+}
+
+TEST(MavlinkLinkCommands, ARefusedCommandIsReportedAndNotRetried) {
+  Bench b(Autopilot::kArduPilot);
+  b.vehicle.p_W = Vec3(0, 0, 3.0);  // disarmed in the air: arming is refused
+  b.vehicle.on_ground = false;
+  b.run(10.0, positionAt(Vec3(0.0, 0.0, 3.0)));
+  EXPECT_EQ(b.commandsOf(mavlink::mav_cmd::kComponentArmDisarm), 1);
+  const FcState s = b.link->state();
+  EXPECT_EQ(s.commands_denied, 1u);
+  EXPECT_NE(s.problem.find("arming refused by the flight controller (DENIED)"), std::string::npos) << s.problem;
+  EXPECT_FALSE(s.armed);
+}
+
+TEST(MavlinkLinkCommands, UnansweredCommandsAreRetriedWithIncrementingConfirmationThenReported) {
+  FcEmulatorConfig quiet;
+  quiet.acknowledge_commands = false;
+  MavlinkLinkConfig lc;
+  lc.command_attempts = 3;
+  lc.command_timeout_s = 0.5;
+  Bench b(Autopilot::kPx4, lc, quiet);
+  b.run(1.0, FcTarget{});
+  b.run(6.0, positionAt(Vec3(0, 0, 1)));
+  // The mode change was carried out (the heartbeat shows it) but never acknowledged: sent
+  // three times, confirmations 0, 1, 2, then reported; arming goes the same way.
+  std::vector<int> confirmations;
+  for (const auto& c : b.fc.commands())
+    if (c.command == mavlink::mav_cmd::kDoSetMode) confirmations.push_back(c.confirmation);
+  ASSERT_GE(confirmations.size(), 1u);
+  EXPECT_EQ(confirmations.size(), 3u);
+  for (std::size_t i = 0; i < confirmations.size(); ++i) EXPECT_EQ(confirmations[i], int(i));
+  EXPECT_GE(b.link->state().commands_unanswered, 1u);
+}
+
+TEST(MavlinkLinkHealth, TheLinkIsLostWhenHeartbeatsStop) {
+  Bench b(Autopilot::kPx4);
+  b.run(3.0, positionAt(Vec3(0, 0, 1)));
+  EXPECT_TRUE(b.link->state().link_ok);
+  b.pipe.cut = true;  // the last heartbeat arrived at 2.04 s
+  b.run(0.5, positionAt(Vec3(0, 0, 1)));
+  EXPECT_TRUE(b.link->state().link_ok);  // 1.46 s: within link_timeout_s = 1.5
+  b.run(0.1, positionAt(Vec3(0, 0, 1)));
+  const FcState s = b.link->state();
+  EXPECT_FALSE(s.link_ok);
+  EXPECT_NE(s.problem.find("heartbeat lost"), std::string::npos) << s.problem;
+}
+
+TEST(MavlinkLinkConfigTest, SettingsAreValidated) {
+  MavlinkLinkConfig c;
+  c.link_timeout_s = 0.5;  // not above the heartbeat period
+  EXPECT_THROW(c.validate(), InvalidArgument);
+  c = MavlinkLinkConfig{};
+  c.command_attempts = 0;
+  EXPECT_THROW(c.validate(), InvalidArgument);
+  c = MavlinkLinkConfig{};
+  c.require_signed = true;
+  EXPECT_THROW(c.validate(), InvalidArgument);
+  c = MavlinkLinkConfig{};
+  c.sysid = 0;
+  EXPECT_THROW(c.validate(), InvalidArgument);
+  EXPECT_NO_THROW(MavlinkLinkConfig{}.validate());
+}
