@@ -3,10 +3,12 @@
 // contract. It takes off, explores the small room, returns and lands; when the sensors'
 // stream dies it holds, then lands; when the onboard binary dies the simulated flight
 // controller holds position. (Between two processes over udpm: tests/onboard/two_process.cmake.)
+// With link: mavlink, the runtime takes the emulated PX4 into OFFBOARD over UDP.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
+#include <mutex>
 #include <cmath>
 #include <string>
 #include <thread>
@@ -18,6 +20,7 @@
 #include "sim/eval/observable_volume.hpp"
 #include "sim/sitl/exploration_run.hpp"
 #include "sim/sitl/lcm_onboard_link.hpp"
+#include "sim/vehicle/fc_emulator.hpp"
 #include "sim/world/scene.hpp"
 
 using namespace voxplore;
@@ -167,4 +170,122 @@ TEST(OnboardSitl, WhenTheOnboardBinaryDiesTheFlightControllerHolds) {
   ASSERT_TRUE(held.allFinite());
   EXPECT_GT(last_t, stop_s + 4.0);
   EXPECT_LT(worst, 0.10);
+}
+
+// link: mavlink between the runtime and the emulated PX4 over UDP on loopback, in real time:
+// the hover setpoint of PREFLIGHT streams, the link asks for OFFBOARD and arms, the state the
+// link reports reaches the mission and VOXPLORE_VEHICLE; when the binary stops, the emulated
+// flight controller's offboard-loss failsafe takes it out of OFFBOARD into its hold.
+TEST(OnboardMavlink, ThePx4EmulatorIsTakenIntoOffboardAndArmedAndHoldsWhenTheBinaryStops) {
+  Sitl s(1.0);
+  ASSERT_TRUE(s.lcm.good());
+  links::UdpTransport fc_port(links::UdpSettings{"127.0.0.1", 0, "127.0.0.1", 0});  // answers the companion
+  s.onboard.link = "mavlink";
+  s.onboard.mavlink.transport = "udp";
+  s.onboard.mavlink.udp = links::UdpSettings{"127.0.0.1", 0, "127.0.0.1", fc_port.boundPort()};
+  ASSERT_NO_THROW(s.onboard.validate());
+
+  std::mutex fc_mutex;
+  FcEmulator fc{FcEmulatorConfig{}};
+  FcVehicle vehicle;
+  const Vec3 lo = s.onboard.mapper.map.box_min_W, hi = s.onboard.mapper.map.box_max_W;
+  vehicle.p_W = Vec3(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), lo.z() + 0.15);  // on the floor
+  std::atomic<bool> running{true};
+  std::thread fc_thread([&] {
+    TimeNs next_step = monotonicNow();
+    std::uint8_t buf[2048];
+    while (running) {
+      const std::size_t n = fc_port.read(buf, sizeof(buf), 0.005);
+      const TimeNs t = monotonicNow();
+      std::vector<std::uint8_t> out;
+      {
+        std::lock_guard<std::mutex> lk(fc_mutex);
+        if (n > 0) fc.receive(t, buf, n);
+        if (t >= next_step) {
+          out = fc.step(t, vehicle);
+          next_step += 10'000'000;
+        }
+      }
+      if (!out.empty()) fc_port.write(out.data(), out.size());  // refused until the companion has spoken
+    }
+  });
+  // The odometry of a vehicle standing still, at 100 Hz.
+  std::thread odometry([&] {
+    std::int64_t seq = 0;
+    while (running) {
+      msgs::Odometry o;
+      o.stamp_ns = monotonicNow();
+      o.seq = seq++;
+      o.T_WB = bodyPose(vehicle.p_W, 0.0);
+      const voxplore_msgs::odometry_t m = msgs::toMessage(o);
+      std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
+      m.encode(b.data(), 0, static_cast<int>(b.size()));
+      s.lcm.publish(msgs::kOdometryChannel, b.data(), static_cast<unsigned>(b.size()));
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  std::mutex seen_mutex;
+  voxplore_msgs::vehicle_state_t seen;
+  int seen_count = 0;
+  struct Listener {
+    std::mutex* mu;
+    voxplore_msgs::vehicle_state_t* last;
+    int* count;
+    void on(const lcm::ReceiveBuffer* rb, const std::string&, const voxplore_msgs::vehicle_state_t* m) {
+      std::lock_guard<std::mutex> lk(*mu);
+      *last = *m;
+      ++*count;
+      (void)rb;
+    }
+  } listener{&seen_mutex, &seen, &seen_count};
+  lcm::Subscription* sub = s.lcm.subscribe(msgs::kVehicleChannel, &Listener::on, &listener);
+
+  OnboardRuntime rt(s.onboard, s.lcm, false);
+  ASSERT_NE(rt.mavlinkLink(), nullptr);
+  s.dispatch();
+  rt.start();
+  bool in_offboard_and_armed = false;
+  for (int i = 0; i < 1000 && !in_offboard_and_armed; ++i) {  // up to 10 s
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::lock_guard<std::mutex> lk(fc_mutex);
+    in_offboard_and_armed = fc.inCompanionMode() && fc.armed();
+  }
+  EXPECT_TRUE(in_offboard_and_armed) << "flight controller in " << fc.modeName() << "; link: " << rt.mavlinkLink()->state().problem;
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // a heartbeat shows it to the link
+  const links::FcState link = rt.mavlinkLink()->state();
+  EXPECT_TRUE(link.link_ok);
+  EXPECT_TRUE(link.in_control);
+  EXPECT_TRUE(link.armed);
+  EXPECT_EQ(link.mode, "OFFBOARD");
+  EXPECT_GT(link.setpoints_sent, 20u);
+  EXPECT_TRUE(link.timesync_valid);
+  EXPECT_NEAR(link.clock_offset_s, 5.0, 0.05);  // the emulator's clock runs 5 s ahead
+  {
+    std::lock_guard<std::mutex> lk(seen_mutex);
+    EXPECT_GT(seen_count, 10);
+    EXPECT_TRUE(seen.offboard);
+    EXPECT_TRUE(seen.armed);
+    EXPECT_TRUE(seen.link_ok);
+    EXPECT_EQ(seen.link, "mavlink");
+    EXPECT_EQ(seen.mode, "OFFBOARD");
+  }
+  // Without depth the mission stays in PREFLIGHT: it never takes off by itself.
+  EXPECT_EQ(rt.core().state(), FlightState::kPreflight);
+
+  rt.stop();  // the binary goes away: PX4's offboard-loss failsafe holds
+  bool left = false;
+  for (int i = 0; i < 500 && !left; ++i) {  // up to 5 s
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::lock_guard<std::mutex> lk(fc_mutex);
+    left = !fc.inCompanionMode();
+  }
+  running = false;
+  fc_thread.join();
+  odometry.join();
+  s.stopDispatch();
+  s.lcm.unsubscribe(sub);
+  EXPECT_TRUE(left);
+  EXPECT_EQ(fc.modeName(), "AUTO.LOITER");
+  EXPECT_EQ(fc.offboardLosses(), 1u);
+  EXPECT_TRUE(fc.armed());
 }
