@@ -250,6 +250,29 @@ TEST(MavlinkLinkArduPilot, GuidedArmsTakesOffFollowsAndHoldsExplicitly) {
   EXPECT_EQ(b.link->state().mode, "GUIDED");
 }
 
+TEST(MavlinkLinkArduPilot, NothingArmsTheVehicleUnlessTheMissionAsksNotBeforeTheStartNorAfterTheLanding) {
+  Bench b(Autopilot::kArduPilot);
+  FcTarget wait = positionAt(Vec3(0.0, 0.0, 0.0));
+  wait.arm = false;  // PREFLIGHT before the start
+  b.run(5.0, wait);
+  EXPECT_TRUE(b.fc.inCompanionMode());
+  EXPECT_FALSE(b.fc.armed());
+  EXPECT_EQ(b.commandsOf(mavlink::mav_cmd::kComponentArmDisarm), 0);
+  EXPECT_EQ(b.link->state().problem, "disarmed: the mission has not asked to take off");
+  b.run(8.0, positionAt(Vec3(0.0, 0.0, 1.0)));  // the start: arm, take off
+  ASSERT_TRUE(b.fc.armed());
+  ASSERT_NEAR(b.vehicle.p_W.z(), 1.0, 0.02);
+  FcTarget down = positionAt(Vec3(0.0, 0.0, -0.2));  // LAND, then LANDED: no arming any more
+  down.arm = false;
+  b.run(6.0, down);
+  EXPECT_TRUE(b.vehicle.on_ground);
+  EXPECT_FALSE(b.fc.armed());  // disarmed on the ground
+  const int arm_commands = b.commandsOf(mavlink::mav_cmd::kComponentArmDisarm);
+  b.run(5.0, down);
+  EXPECT_EQ(b.commandsOf(mavlink::mav_cmd::kComponentArmDisarm), arm_commands);
+  EXPECT_FALSE(b.fc.armed());
+}
+
 TEST(MavlinkLinkCommands, ARefusedCommandIsReportedAndNotRetried) {
   Bench b(Autopilot::kArduPilot);
   b.vehicle.p_W = Vec3(0, 0, 3.0);  // disarmed in the air: arming is refused

@@ -243,6 +243,30 @@ TEST(FlightSupervisor, TakeOffWaitsForCompanionControlAndLeavingItStopsCommandin
   EXPECT_FALSE(f.last.command);
 }
 
+TEST(FlightSupervisor, ArmingIsAskedForOnlyBetweenTheStartAndTheTakeOff) {
+  Flight f;
+  f.armed = false;
+  f.make();
+  for (int i = 0; i < 100; ++i) f.tick();
+  EXPECT_FALSE(f.last.arm);  // no START yet
+  ASSERT_TRUE(f.s().onCommand(f.t, OperatorCommand::kStart).accepted);
+  f.tick();
+  EXPECT_EQ(f.s().state(), FlightState::kPreflight);
+  EXPECT_TRUE(f.last.arm);
+  f.depth = false;  // a preflight check fails: no arming
+  for (int i = 0; i < 150; ++i) f.tick();
+  EXPECT_FALSE(f.last.arm);
+  f.depth = true;
+  for (int i = 0; i < 100; ++i) f.tick();
+  EXPECT_TRUE(f.last.arm);
+  f.armed = true;
+  f.tick();
+  EXPECT_EQ(f.s().state(), FlightState::kTakeoff);
+  EXPECT_FALSE(f.last.arm);
+  ASSERT_TRUE(f.until(FlightState::kLanded, 300.0)) << f.s().reason();
+  EXPECT_FALSE(f.last.arm);
+}
+
 TEST(FlightSupervisor, ASilentLinkAbortsAfterItsTimeout) {
   Flight f;
   f.make();

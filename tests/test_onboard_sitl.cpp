@@ -173,10 +173,11 @@ TEST(OnboardSitl, WhenTheOnboardBinaryDiesTheFlightControllerHolds) {
 }
 
 // link: mavlink between the runtime and the emulated PX4 over UDP on loopback, in real time:
-// the hover setpoint of PREFLIGHT streams, the link asks for OFFBOARD and arms, the state the
-// link reports reaches the mission and VOXPLORE_VEHICLE; when the binary stops, the emulated
-// flight controller's offboard-loss failsafe takes it out of OFFBOARD into its hold.
-TEST(OnboardMavlink, ThePx4EmulatorIsTakenIntoOffboardAndArmedAndHoldsWhenTheBinaryStops) {
+// the hover setpoint of PREFLIGHT streams and the link asks for OFFBOARD; it does not arm,
+// because the mission (no depth, so its preflight checks fail) has not asked to take off; the
+// state the link reports reaches the mission and VOXPLORE_VEHICLE; when the binary stops, the
+// emulated flight controller's offboard-loss failsafe takes it out of OFFBOARD into its hold.
+TEST(OnboardMavlink, ThePx4EmulatorIsTakenIntoOffboardNotArmedBeforeTheStartAndHoldsWhenTheBinaryStops) {
   Sitl s(1.0);
   ASSERT_TRUE(s.lcm.good());
   links::UdpTransport fc_port(links::UdpSettings{"127.0.0.1", 0, "127.0.0.1", 0});  // answers the companion
@@ -244,18 +245,19 @@ TEST(OnboardMavlink, ThePx4EmulatorIsTakenIntoOffboardAndArmedAndHoldsWhenTheBin
   ASSERT_NE(rt.mavlinkLink(), nullptr);
   s.dispatch();
   rt.start();
-  bool in_offboard_and_armed = false;
-  for (int i = 0; i < 1000 && !in_offboard_and_armed; ++i) {  // up to 10 s
+  bool in_offboard = false;
+  for (int i = 0; i < 1000 && !in_offboard; ++i) {  // up to 10 s
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
     std::lock_guard<std::mutex> lk(fc_mutex);
-    in_offboard_and_armed = fc.inCompanionMode() && fc.armed();
+    in_offboard = fc.inCompanionMode();
   }
-  EXPECT_TRUE(in_offboard_and_armed) << "flight controller in " << fc.modeName() << "; link: " << rt.mavlinkLink()->state().problem;
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // a heartbeat shows it to the link
+  EXPECT_TRUE(in_offboard) << "flight controller in " << fc.modeName() << "; link: " << rt.mavlinkLink()->state().problem;
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // heartbeats show it to the link
   const links::FcState link = rt.mavlinkLink()->state();
   EXPECT_TRUE(link.link_ok);
   EXPECT_TRUE(link.in_control);
-  EXPECT_TRUE(link.armed);
+  EXPECT_FALSE(link.armed);
+  EXPECT_EQ(link.problem, "disarmed: the mission has not asked to take off");
   EXPECT_EQ(link.mode, "OFFBOARD");
   EXPECT_GT(link.setpoints_sent, 20u);
   EXPECT_TRUE(link.timesync_valid);
@@ -264,7 +266,7 @@ TEST(OnboardMavlink, ThePx4EmulatorIsTakenIntoOffboardAndArmedAndHoldsWhenTheBin
     std::lock_guard<std::mutex> lk(seen_mutex);
     EXPECT_GT(seen_count, 10);
     EXPECT_TRUE(seen.offboard);
-    EXPECT_TRUE(seen.armed);
+    EXPECT_FALSE(seen.armed);
     EXPECT_TRUE(seen.link_ok);
     EXPECT_EQ(seen.link, "mavlink");
     EXPECT_EQ(seen.mode, "OFFBOARD");
@@ -287,5 +289,6 @@ TEST(OnboardMavlink, ThePx4EmulatorIsTakenIntoOffboardAndArmedAndHoldsWhenTheBin
   EXPECT_TRUE(left);
   EXPECT_EQ(fc.modeName(), "AUTO.LOITER");
   EXPECT_EQ(fc.offboardLosses(), 1u);
-  EXPECT_TRUE(fc.armed());
+  EXPECT_FALSE(fc.armed());
+  for (const auto& c : fc.commands()) EXPECT_NE(c.command, voxplore::mavlink::mav_cmd::kComponentArmDisarm);
 }

@@ -396,6 +396,7 @@ FlightOutput OnboardCore::controlStep(TimeNs t) {
     plan_cv_.notify_all();
   }
   // 6. The reference out.
+  arm_wanted_ = out.arm;
   msgs::Reference r;
   r.stamp_ns = t;
   r.seq = seq_reference_++;

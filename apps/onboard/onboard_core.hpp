@@ -90,6 +90,8 @@ class OnboardCore {
   void countControlOverrun() { ++overruns_control_; }
 
   FlightState state() const;
+  /// The newest control tick's FlightOutput::arm (readable while the tick publishes).
+  bool armWanted() const { return arm_wanted_.load(); }
   std::string stateReason() const;
   OnboardCounters counters() const;
   /// The transitions so far, as "t_s,from,to,reason" lines.
@@ -159,6 +161,7 @@ class OnboardCore {
   double summary_explored_m3_ = 0.0, summary_occupied_m3_ = 0.0;  ///< the last map summary's figures
   std::int64_t summary_frontiers_ = 0;  ///< newest frame in the snapshot of the plan being flown next
   bool mapping_stuck_ = false, planning_stuck_ = false;
+  std::atomic<bool> arm_wanted_{false};
 };
 
 }  // namespace voxplore::onboard

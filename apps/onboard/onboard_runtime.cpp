@@ -85,6 +85,7 @@ void OnboardRuntime::toFlightController(const std::vector<std::uint8_t>& bytes) 
   msgs::Reference r;
   std::string why;
   links::FcTarget target;  // kNone unless the reference says what to fly
+  target.arm = core_->armWanted();
   if (msgs::decode(bytes.data(), static_cast<int>(bytes.size()), &m, &why)) {
     if (m.kind == vm::reference_t::KIND_POSITION || m.kind == vm::reference_t::KIND_VELOCITY) {
       if (msgs::fromMessage(m, &r, &why)) {

@@ -410,12 +410,14 @@ void MavlinkLink::tick(TimeNs t, const FcTarget& target) {
       state_.problem = std::string("asked for ") + our_mode;
     }
   } else if (!state_.armed) {
-    if (config_.arm && !arm_requested_ && !arm_denied_) {
+    if (config_.arm && target.arm && !arm_requested_ && !arm_denied_) {
       arm_requested_ = true;
       command(t, mv::mav_cmd::kComponentArmDisarm, 1.0f, 0.0f, 0.0f, "arming");
       state_.problem = "asked to arm";
     } else if (!config_.arm) {
       state_.problem = "waiting for the pilot to arm";
+    } else if (!target.arm && !arm_requested_) {
+      state_.problem = "disarmed: the mission has not asked to take off";
     }
   } else {
     if (!px4 && state_.landed && !takeoff_requested_ && target.kind == FcTarget::Kind::kPosition &&

@@ -546,6 +546,7 @@ FlightOutput FlightSupervisor::update(TimeNs t) {
         }
       }
       out.command = have_odometry_;
+      out.arm = (start_requested_ || config_.auto_start) && preflightProblems(t).empty();
       ref = FlatReference::hover(T_WB_.translation(), yawOf(T_WB_.linear()));
       near_ground = true;
       break;

@@ -67,6 +67,9 @@ struct FcTarget {
   double yaw_rad = 0.0, yaw_rate_radps = 0.0;
   Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();  ///< kAttitude
   double thrust_n = 0.0;                                     ///< kAttitude
+  /// The mission is about to take off: the link may arm the vehicle (MavlinkLinkConfig::arm).
+  /// It never arms otherwise: not before the start, not after a landing.
+  bool arm = true;
 };
 
 struct FcState {

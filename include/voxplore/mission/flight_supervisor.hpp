@@ -128,6 +128,9 @@ struct FlightOutput {
   std::optional<PlanningRequest> planning;   ///< an exploration iteration is due
   std::optional<ReturnRequest> return_path;  ///< a return path is due
   bool disarm = false;             ///< LANDED: the vehicle may disarm
+  /// PREFLIGHT with a start asked for (or auto_start) and every check passed: the link may arm
+  /// the vehicle. Never otherwise, so that nothing arms it before the start or after the landing.
+  bool arm = false;
 };
 
 class FlightSupervisor {
