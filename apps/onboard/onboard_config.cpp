@@ -207,12 +207,8 @@ OnboardConfig parseOnboardConfig(const std::string& text_in, const std::string& 
           else if (k == "require_signed") m.link.require_signed = boolean(name, x, k);
           else if (k == "signing_link_id") m.link.signing_link_id = static_cast<std::uint8_t>(requireByte(name, x, k));
           else if (k == "signing_key") {
-            const std::string hex = text(name, x, k);
-            mavlink::SigningKey key;
-            if (hex.size() != 64 || hex.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos)
-              fail(name, x, "mavlink signing_key must be 64 hexadecimal digits (32 bytes)");
-            for (std::size_t i = 0; i < 32; ++i) key.secret[i] = static_cast<std::uint8_t>(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
-            m.link.signing_key = key;
+            m.link.signing_key = mavlink::SigningKey::fromHex(text(name, x, k));
+            if (!m.link.signing_key) fail(name, x, "mavlink signing_key must be 64 hexadecimal digits (32 bytes)");
           } else
             unknown(name, kk, "mavlink", k,
                     "autopilot, transport, device, baud, bind_host, bind_port, remote_host, remote_port, sysid, compid, "

@@ -88,6 +88,13 @@ void FcEmulator::setMode(std::uint32_t custom_mode) {
   holdHere();  // every mode starts from where the vehicle is
 }
 
+void FcEmulator::noteSetpoint(TimeNs t) {
+  ++setpoints_;
+  last_setpoint_t_ = t;
+  setpoint_times_.push_back(t);
+  while (!setpoint_times_.empty() && secondsBetween(setpoint_times_.front(), t) > 1.0) setpoint_times_.erase(setpoint_times_.begin());
+}
+
 bool FcEmulator::offboardSignal(TimeNs t) const {
   // PX4 takes OFFBOARD only while the setpoint stream is alive and fast enough.
   if (last_setpoint_t_ < 0 || secondsBetween(last_setpoint_t_, t) > 1.0 / config_.offboard_min_rate_hz) return false;
@@ -107,10 +114,7 @@ void FcEmulator::onFrame(TimeNs t, const mv::Frame& f) {
     case mv::SetPositionTargetLocalNed::kId: {
       const auto sp = mv::decode<mv::SetPositionTargetLocalNed>(f);
       if (sp.coordinate_frame != mv::mav_frame::kLocalNed) break;
-      ++setpoints_;
-      last_setpoint_t_ = t;
-      setpoint_times_.push_back(t);
-      while (!setpoint_times_.empty() && secondsBetween(setpoint_times_.front(), t) > 1.0) setpoint_times_.erase(setpoint_times_.begin());
+      noteSetpoint(t);
       if (!inCompanionMode() || !armed_ || taking_off_) break;
       if (!px4 && vehicle_.on_ground && !flown_) break;  // ArduCopter leaves the ground only by NAV_TAKEOFF
       namespace ig = mv::position_target_ignore;
@@ -129,10 +133,7 @@ void FcEmulator::onFrame(TimeNs t, const mv::Frame& f) {
     }
     case mv::SetAttitudeTarget::kId: {
       const auto a = mv::decode<mv::SetAttitudeTarget>(f);
-      ++setpoints_;
-      last_setpoint_t_ = t;
-      setpoint_times_.push_back(t);
-      while (!setpoint_times_.empty() && secondsBetween(setpoint_times_.front(), t) > 1.0) setpoint_times_.erase(setpoint_times_.begin());
+      noteSetpoint(t);
       if (!inCompanionMode() || !armed_ || config_.max_thrust_n <= 0.0) break;
       const Eigen::Quaterniond q(a.q[0], a.q[1], a.q[2], a.q[3]);
       if (!(q.norm() > 0.5) || !std::isfinite(a.thrust)) break;

@@ -94,6 +94,7 @@ class FcEmulator {
   void text(std::uint8_t severity, const std::string& s);
   void setMode(std::uint32_t custom_mode);
   bool offboardSignal(TimeNs t) const;
+  void noteSetpoint(TimeNs t);  ///< a setpoint arrived: the count and the rate window
   void holdHere();
 
   FcEmulatorConfig config_;

@@ -136,10 +136,6 @@ void MavlinkLink::receive(double timeout_s) {
   std::lock_guard<std::mutex> lk(mutex_);
   state_.bytes_received += n;
   parser_.push(buffer, n, [&](const mv::Frame& f) { onFrame(f, t_rx); });
-  state_.parser = parser_.stats();
-  std::uint64_t lost = 0;
-  for (const auto& kv : parser_.peers()) lost += kv.second.lost;
-  state_.frames_lost = lost;
 }
 
 void MavlinkLink::onFrame(const mv::Frame& f, TimeNs t_rx) {
@@ -201,8 +197,7 @@ void MavlinkLink::onFrame(const mv::Frame& f, TimeNs t_rx) {
       if (ack.result != mv::mav_result::kAccepted) {
         ++state_.commands_denied;
         state_.problem = pending_->what + " refused by the flight controller (" + resultName(ack.result) + ")";
-        if (ack.command == mv::mav_cmd::kDoSetMode) mode_denied_ = true;
-        if (ack.command == mv::mav_cmd::kComponentArmDisarm && pending_->command.param1 == 1.0f) arm_denied_ = true;
+        giveUp(pending_->command);
       } else if (ack.command == mv::mav_cmd::kDoSetMode) {
         mode_requested_ = false;
         mode_retry_after_ = t_rx + nanoseconds(kModeRetryS);
@@ -243,6 +238,12 @@ void MavlinkLink::onFrame(const mv::Frame& f, TimeNs t_rx) {
   }
 }
 
+void MavlinkLink::giveUp(const mv::CommandLong& c) {
+  // Refused or unanswered: the request it stood for is not made again.
+  if (c.command == mv::mav_cmd::kDoSetMode) mode_denied_ = true;
+  if (c.command == mv::mav_cmd::kComponentArmDisarm && c.param1 == 1.0f) arm_denied_ = true;
+}
+
 void MavlinkLink::command(TimeNs t, std::uint16_t id, float p1, float p2, float p7, const std::string& what) {
   PendingCommand c;
   c.command.target_system = config_.target_sysid;
@@ -261,8 +262,7 @@ void MavlinkLink::serviceCommand(TimeNs t) {
     if (pending_->attempts >= config_.command_attempts) {
       ++state_.commands_unanswered;
       state_.problem = pending_->what + " not acknowledged after " + std::to_string(pending_->attempts) + " attempts";
-      if (pending_->command.command == mv::mav_cmd::kDoSetMode) mode_denied_ = true;
-      if (pending_->command.command == mv::mav_cmd::kComponentArmDisarm && pending_->command.param1 == 1.0f) arm_denied_ = true;
+      giveUp(pending_->command);
       pending_.reset();
     } else {
       // A retry carries the next confirmation number (MAVLink's command protocol).
@@ -471,7 +471,10 @@ void MavlinkLink::requestDisarm() {
 
 FcState MavlinkLink::state() const {
   std::lock_guard<std::mutex> lk(mutex_);
-  return state_;
+  FcState s = state_;
+  s.parser = parser_.stats();  // the parser runs under mutex_ too
+  for (const auto& kv : parser_.peers()) s.frames_lost += kv.second.lost;
+  return s;
 }
 
 }  // namespace voxplore::links

@@ -142,6 +142,7 @@ class MavlinkLink {
   void onFrame(const mavlink::Frame& f, TimeNs t_rx);
   void command(TimeNs t, std::uint16_t id, float p1, float p2, float p7, const std::string& what);
   void serviceCommand(TimeNs t);
+  void giveUp(const mavlink::CommandLong& c);
   void sendTarget(TimeNs t, const FcTarget& target);
   std::uint32_t bootMs(TimeNs t) const;
   bool ourMode(std::uint32_t custom_mode) const;
@@ -151,7 +152,7 @@ class MavlinkLink {
   Clock clock_;
   std::mutex send_mutex_;  // the writer and the transport's write side
   mavlink::FrameWriter writer_;
-  mavlink::FrameParser parser_;  // the receive thread only
+  mavlink::FrameParser parser_;  // the receive thread, under mutex_
 
   mutable std::mutex mutex_;  // everything below
   FcState state_;

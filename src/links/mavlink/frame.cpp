@@ -49,6 +49,13 @@ const MessageSet& MessageSet::standard() {
   return set;
 }
 
+std::optional<SigningKey> SigningKey::fromHex(const std::string& hex) {
+  if (hex.size() != 64 || hex.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos) return std::nullopt;
+  SigningKey k;
+  for (std::size_t i = 0; i < k.secret.size(); ++i) k.secret[i] = std::uint8_t(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
+  return k;
+}
+
 std::array<std::uint8_t, 6> signatureOf(const SigningKey& key, const std::uint8_t* frame, std::size_t length_before_signature,
                                         std::uint8_t link_id, std::uint64_t timestamp) {
   Sha256 sha;

@@ -84,6 +84,13 @@ MessageDef::MessageDef(std::uint32_t id, std::string name, std::vector<FieldDef>
     if (f.array_length > 0) crc = checksumAccumulate(std::uint8_t(f.array_length), crc);
   }
   crc_extra_ = std::uint8_t((crc & 0xFF) ^ (crc >> 8));
+  const auto byteField = [this](const char* name) -> std::optional<std::size_t> {
+    const FieldDef* f = field(name);
+    if (f == nullptr || f->type != FieldType::kUint8 || f->array_length != 0) return std::nullopt;
+    return f->wire_offset;
+  };
+  target_system_at_ = byteField("target_system");
+  if (target_system_at_) target_component_at_ = byteField("target_component");
 }
 
 const FieldDef* MessageDef::field(const std::string& name) const {
@@ -132,11 +139,8 @@ void MessageDef::unpack(const std::uint8_t* payload, void* object) const {
 }
 
 std::optional<std::pair<std::uint8_t, std::uint8_t>> MessageDef::target(const std::uint8_t* payload) const {
-  const FieldDef* system = field("target_system");
-  if (system == nullptr || system->type != FieldType::kUint8 || system->array_length != 0) return std::nullopt;
-  const FieldDef* component = field("target_component");
-  const std::uint8_t c = (component != nullptr && component->type == FieldType::kUint8) ? payload[component->wire_offset] : 0;
-  return std::make_pair(payload[system->wire_offset], c);
+  if (!target_system_at_) return std::nullopt;
+  return std::make_pair(payload[*target_system_at_], target_component_at_ ? payload[*target_component_at_] : std::uint8_t(0));
 }
 
 }  // namespace voxplore::mavlink

@@ -161,10 +161,9 @@ void fillPayload(const MessageDef& def, std::uint8_t* payload) {
 }
 
 SigningKey keyFromHex(const std::string& hex) {
-  if (hex.size() != 64) throw voxplore::InvalidArgument("--key: 64 hexadecimal digits expected, got " + std::to_string(hex.size()));
-  SigningKey k;
-  for (std::size_t i = 0; i < 32; ++i) k.secret[i] = std::uint8_t(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
-  return k;
+  const auto k = SigningKey::fromHex(hex);
+  if (!k) throw voxplore::InvalidArgument("--key: 64 hexadecimal digits expected");
+  return *k;
 }
 
 }  // namespace

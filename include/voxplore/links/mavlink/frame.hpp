@@ -11,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "voxplore/links/mavlink/message_def.hpp"
@@ -59,6 +60,8 @@ class MessageSet {
 
 struct SigningKey {
   std::array<std::uint8_t, 32> secret{};
+  /// The key of 64 hexadecimal digits; nullopt for anything else.
+  static std::optional<SigningKey> fromHex(const std::string& hex);
 };
 
 /// The 48-bit signature: the first 6 bytes of SHA-256(secret, frame header from the magic byte,

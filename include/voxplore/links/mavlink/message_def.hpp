@@ -72,6 +72,7 @@ class MessageDef {
   std::vector<FieldDef> fields_;
   std::size_t min_length_ = 0, max_length_ = 0;
   std::uint8_t crc_extra_ = 0;
+  std::optional<std::size_t> target_system_at_, target_component_at_;  ///< wire offsets
 };
 
 namespace detail {
