@@ -39,3 +39,8 @@ if(TARGET voxplore_map_tool)  # with the applications
   target_include_directories(bench_real_camera SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   voxplore_set_warnings(bench_real_camera)
 endif()
+
+# The serial MAVLink link: setpoint latency and bandwidth over a paced pseudo-terminal.
+add_executable(bench_fc_link bench_fc_link.cpp)
+target_link_libraries(bench_fc_link PRIVATE voxplore::links voxplore::sim_fc)
+voxplore_set_warnings(bench_fc_link)

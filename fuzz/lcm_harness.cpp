@@ -84,6 +84,8 @@ int fuzzLcm(const std::uint8_t* data, std::size_t size) {
         decoded(b, n, &ms);
         voxplore_msgs::command_ack_t a;
         decoded(b, n, &a);
+        voxplore_msgs::sim_clock_t k;
+        decoded(b, n, &k);
         break;
       }
     }

@@ -7,7 +7,7 @@ pkg_check_modules(LCM REQUIRED lcm)
 find_program(LCM_GEN lcm-gen REQUIRED)
 
 set(types header_t depth_image_t odometry_t vehicle_state_t reference_t planner_status_t
-          map_summary_t mission_state_t operator_command_t command_ack_t)
+          map_summary_t mission_state_t operator_command_t command_ack_t sim_clock_t)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/include)
 set(lcm_files "")
 set(gen_headers "")

@@ -372,4 +372,9 @@ bool decode(const void* d, int n, voxplore_msgs::command_ack_t* m, std::string* 
   return decodeWalked(d, n, m, {header(), str(8 + 1 + 1)}, "command_ack_t", why);
 }
 
+bool decode(const void* d, int n, voxplore_msgs::sim_clock_t* m, std::string* why) {
+  // rate_factor (double).
+  return decodeWalked(d, n, m, {header(), fixed(8)}, "sim_clock_t", why);
+}
+
 }  // namespace voxplore::msgs

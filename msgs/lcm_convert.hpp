@@ -22,6 +22,7 @@
 #include "voxplore_msgs/operator_command_t.hpp"
 #include "voxplore_msgs/planner_status_t.hpp"
 #include "voxplore_msgs/reference_t.hpp"
+#include "voxplore_msgs/sim_clock_t.hpp"
 #include "voxplore_msgs/vehicle_state_t.hpp"
 
 namespace voxplore::msgs {
@@ -36,6 +37,7 @@ inline constexpr const char* kMapChannel = "VOXPLORE_MAP";
 inline constexpr const char* kMissionChannel = "VOXPLORE_MISSION";
 inline constexpr const char* kCommandChannel = "VOXPLORE_COMMAND";
 inline constexpr const char* kCommandAckChannel = "VOXPLORE_COMMAND_ACK";
+inline constexpr const char* kClockChannel = "VOXPLORE_CLOCK";
 
 /// The largest depth image accepted from the network: the camera type's limit.
 inline constexpr std::int64_t kMaxDepthPixels = 16777216;
@@ -111,6 +113,7 @@ bool decode(const void* data, int size, voxplore_msgs::map_summary_t* message, s
 bool decode(const void* data, int size, voxplore_msgs::mission_state_t* message, std::string* why);
 bool decode(const void* data, int size, voxplore_msgs::operator_command_t* message, std::string* why);
 bool decode(const void* data, int size, voxplore_msgs::command_ack_t* message, std::string* why);
+bool decode(const void* data, int size, voxplore_msgs::sim_clock_t* message, std::string* why);
 
 /// The header of a message stamped t with sequence number seq in `frame_id`.
 voxplore_msgs::header_t header(TimeNs t, std::int64_t seq, const std::string& frame_id);

@@ -56,6 +56,7 @@ voxplore_set_warnings(voxplore_sim_vehicle)
 # apart from the ODE quadrotor, so that their tests link neither ODE nor Embree.
 add_library(voxplore_sim_fc
   vehicle/fc_emulator.cpp
+  vehicle/fc_sitl.cpp
 )
 add_library(voxplore::sim_fc ALIAS voxplore_sim_fc)
 target_include_directories(voxplore_sim_fc PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
@@ -85,6 +86,7 @@ add_library(voxplore::sim_sitl ALIAS voxplore_sim_sitl)
 target_include_directories(voxplore_sim_sitl PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(voxplore_sim_sitl
   PUBLIC voxplore::core voxplore::recon voxplore::planning voxplore::control voxplore::mission voxplore::sim_world voxplore::sim_eval
+         voxplore::sim_fc
   PRIVATE voxplore::sim_sensors voxplore::sim_vehicle yaml-cpp)
 voxplore_set_warnings(voxplore_sim_sitl)
 

@@ -116,8 +116,9 @@ if(VOXPLORE_BUILD_E2E_TESTS)
 # moves its stamps forward, and the onboard binary counts its overruns and flies on.
 add_executable(test_onboard_sitl test_onboard_sitl.cpp)
 target_link_libraries(test_onboard_sitl PRIVATE voxplore::onboard voxplore::sim_lcm voxplore::sim_eval voxplore::sim_world
-                      voxplore::sim_fc GTest::gtest_main)
-target_compile_definitions(test_onboard_sitl PRIVATE VOXPLORE_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes")
+                      voxplore::sim_fc yaml-cpp GTest::gtest_main)
+target_compile_definitions(test_onboard_sitl PRIVATE VOXPLORE_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes"
+                          VOXPLORE_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 voxplore_set_warnings(test_onboard_sitl)
 gtest_discover_tests(test_onboard_sitl DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e RESOURCE_LOCK realtime TIMEOUT 400)
 add_test(NAME onboard_two_processes_over_udpm

@@ -8,11 +8,18 @@
 // incrementing confirmation, TIMESYNC's offset, and the frame conversions.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <deque>
+#include <filesystem>
 #include <memory>
+#include <thread>
+
+#include <unistd.h>
 
 #include "sim/vehicle/fc_emulator.hpp"
+#include "sim/vehicle/fc_sitl.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/links/mavlink/messages.hpp"
 #include "voxplore/links/mavlink_link.hpp"
@@ -149,6 +156,9 @@ TEST(MavlinkLinkPx4, OffboardIsRequestedOnlyOnceTheStreamIsEstablishedThenArmsAn
     }
   EXPECT_GE(secondsBetween(stream_start, first_mode), 1.0);
   EXPECT_EQ(b.commandsOf(mavlink::mav_cmd::kDoSetMode), 1);
+  // Armed once: the accepted command is not sent again while the next heartbeat (up to 1 s
+  // away) has yet to show it.
+  EXPECT_EQ(b.commandsOf(mavlink::mav_cmd::kComponentArmDisarm), 1);
   EXPECT_TRUE(b.fc.inCompanionMode()) << b.fc.modeName();
   EXPECT_TRUE(b.fc.armed());
   const FcState s = b.link->state();
@@ -318,6 +328,23 @@ TEST(MavlinkLinkHealth, TheLinkIsLostWhenHeartbeatsStop) {
   EXPECT_NE(s.problem.find("heartbeat lost"), std::string::npos) << s.problem;
 }
 
+// 100 Hz odometry leaves at odometry_rate_hz (30 Hz) on average: 300 ODOMETRY frames for
+// 10 s of samples, the rest skipped.
+TEST(MavlinkLinkOdometry, IsSentAtTheConfiguredRateOnAverage) {
+  PipeEnd pipe;
+  TimeNs t = 0;
+  MavlinkLink link(MavlinkLinkConfig{}, pipe, [&t] { return t; });
+  for (int k = 0; k < 1000; ++k) {
+    t = TimeNs(k) * 10'000'000;
+    link.sendOdometry(t, Transform::Identity(), Vec3::Zero(), Vec3::Zero());
+  }
+  std::vector<std::uint8_t> bytes(pipe.out.begin(), pipe.out.end());
+  mavlink::FrameParser parser;
+  int odometry = 0;
+  for (const mavlink::Frame& f : parser.push(bytes.data(), bytes.size())) odometry += f.msgid == voxplore::mavlink::Odometry::kId;
+  EXPECT_EQ(odometry, 300);
+}
+
 TEST(MavlinkLinkConfigTest, SettingsAreValidated) {
   MavlinkLinkConfig c;
   c.link_timeout_s = 0.5;  // not above the heartbeat period
@@ -332,4 +359,112 @@ TEST(MavlinkLinkConfigTest, SettingsAreValidated) {
   c.sysid = 0;
   EXPECT_THROW(c.validate(), InvalidArgument);
   EXPECT_NO_THROW(MavlinkLinkConfig{}.validate());
+}
+
+// The emulated flight controller on a pseudo-terminal, on a clock the test holds: a frame the
+// companion wrote reaches the emulator only when its last byte would have come off a 115200
+// baud wire (ten bits a byte), and the emulator's bytes leave at that pace too. The stable path
+// is a symbolic link to the terminal, gone when the port closes.
+TEST(FcSitl, APseudoTerminalPacesTheBytesAtTheBaudRate) {
+  namespace fs = std::filesystem;
+  const std::string path = (fs::temp_directory_path() / ("voxplore_fc_test_" + std::to_string(::getpid()))).string();
+  std::atomic<TimeNs> t{1'000'000'000};
+  voxplore::sim::FcSitlConfig cfg;
+  cfg.baud = 115200;
+  const TimeNs byte_ns = static_cast<TimeNs>(10e9 / 115200);
+  {
+    voxplore::sim::FcSitl fc(cfg, std::make_unique<voxplore::sim::PseudoTerminal>(path), [&t] { return t.load(); });
+    ASSERT_TRUE(fs::is_symlink(path));
+    EXPECT_EQ(fs::read_symlink(path).string().rfind("/dev/pts/", 0), 0u) << fs::read_symlink(path);
+    SerialTransport port(SerialSettings{path, 115200, true, 0.5});
+    ASSERT_TRUE(port.isOpen()) << port.lastError();
+
+    // A companion heartbeat, 21 bytes: read at t, due at t + 21 byte times.
+    mavlink::FrameWriter w(1, 191);
+    mavlink::Heartbeat hb;
+    hb.type = mavlink::mav_type::kOnboardController;
+    hb.autopilot = mavlink::mav_autopilot::kInvalid;
+    const std::vector<std::uint8_t> frame = w.write(hb);
+    ASSERT_EQ(frame.size(), 21u);
+    ASSERT_TRUE(port.write(frame.data(), frame.size()));
+    for (int i = 0; i < 2000 && fc.stats().bytes_read < frame.size(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    ASSERT_EQ(fc.stats().bytes_read, frame.size());
+    t = 1'000'000'000 + 21 * byte_ns - 1;  // one nanosecond before its last byte is in
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    std::uint64_t heard = 1;
+    fc.withEmulator([&](FcEmulator& e) { heard = e.companionHeartbeats(); });
+    EXPECT_EQ(heard, 0u);
+    EXPECT_EQ(fc.stats().bytes_in, 0u);
+    t = 1'000'000'000 + 21 * byte_ns;
+    for (int i = 0; i < 2000 && heard == 0; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      fc.withEmulator([&](FcEmulator& e) { heard = e.companionHeartbeats(); });
+    }
+    EXPECT_EQ(heard, 1u);
+    EXPECT_EQ(fc.stats().bytes_in, frame.size());
+
+    // The emulator's first step: its status and telemetry frames, on the wire one after the
+    // other from t; nothing reaches the companion before the last byte is out.
+    const TimeNs t_step = 2'000'000'000;
+    t = t_step;
+    fc.step(t_step, FcVehicle{});
+    const double busy_s = fc.stats().busy_out_s;
+    ASSERT_GT(busy_s, 0.0);
+    const TimeNs out_ns = static_cast<TimeNs>(std::llround(busy_s * 1e9));
+    EXPECT_EQ(out_ns % byte_ns, 0);  // whole bytes
+    std::uint8_t buf[4096];
+    EXPECT_EQ(port.read(buf, sizeof buf, 0.03), 0u);
+    t = t_step + out_ns;
+    std::size_t got = 0;
+    for (int i = 0; i < 200 && got < static_cast<std::size_t>(out_ns / byte_ns); ++i) got += port.read(buf + got, sizeof buf - got, 0.01);
+    EXPECT_EQ(got, static_cast<std::size_t>(out_ns / byte_ns));
+    EXPECT_EQ(fc.stats().bytes_out, got);
+    mavlink::FrameParser parser;
+    EXPECT_GE(parser.push(buf, got).size(), 3u);  // HEARTBEAT, EXTENDED_SYS_STATE, SYS_STATUS, ...
+    EXPECT_EQ(parser.stats().bad_checksums, 0u);
+  }
+  EXPECT_FALSE(fs::exists(fs::symlink_status(path)));
+  EXPECT_THROW(voxplore::sim::PseudoTerminal("/nonexistent-folder/fc"), voxplore::Error);
+}
+
+// The emulated PX4 behind UDP (voxplore-sim --fc-transport udp), on the monotonic clock: the
+// companion's link, bound to any port and sending to the emulator's, is answered where it sent
+// from; it streams setpoints, is taken into OFFBOARD and armed.
+TEST(FcSitl, OverUdpTheLinkIsAnsweredAndTakesThePx4IntoOffboard) {
+  auto mono = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  };
+  voxplore::sim::FcSitlConfig cfg;
+  cfg.baud = 0;  // not paced
+  auto fc_port = std::make_unique<UdpTransport>(UdpSettings{"127.0.0.1", 0, "127.0.0.1", 0});
+  const int fc_udp_port = fc_port->boundPort();
+  voxplore::sim::FcSitl fc(cfg, std::move(fc_port), mono);
+  UdpTransport port(UdpSettings{"127.0.0.1", 0, "127.0.0.1", fc_udp_port});
+  MavlinkLink link(MavlinkLinkConfig{}, port, mono);
+  std::atomic<bool> running{true};
+  std::thread rx([&] {
+    while (running) link.receive(0.01);
+  });
+  FcVehicle v;
+  v.p_W = Vec3(0, 0, 0.2);
+  FcTarget target = positionAt(Vec3(0, 0, 0.2));
+  target.arm = true;
+  bool done = false;
+  for (int i = 0; i < 500 && !done; ++i) {  // up to 10 s at 50 Hz
+    const TimeNs t = mono();
+    link.tick(t, target);
+    fc.step(t, v);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const FcState s = link.state();
+    done = s.in_control && s.armed;
+  }
+  running = false;
+  rx.join();
+  EXPECT_TRUE(done) << link.state().problem;
+  EXPECT_TRUE(fc.inCompanionMode()) << fc.modeName();
+  EXPECT_TRUE(fc.armed());
+  EXPECT_GT(fc.setpointsReceived(), 25u);
+  EXPECT_EQ(fc.stats().bad_checksums, 0u);
+  EXPECT_EQ(fc.stats().busy_in_s, 0.0);  // not paced
+  EXPECT_EQ(link.state().commands_denied, 0u);
 }

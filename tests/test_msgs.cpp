@@ -153,6 +153,14 @@ TEST(Msgs, EveryTypeSurvivesAnEncodeDecodeRoundTrip) {
   EXPECT_EQ(a2.command_id, 77);
   EXPECT_FALSE(a2.accepted);
   EXPECT_EQ(a2.result, "landing");
+
+  vm::sim_clock_t k;
+  k.header = msgs::header(123456789012345, 13, "");
+  k.rate_factor = 0.5;
+  const vm::sim_clock_t k2 = roundTrip(k);
+  EXPECT_EQ(k2.header.stamp_ns, 123456789012345);
+  EXPECT_EQ(k2.header.seq, 13);
+  EXPECT_EQ(k2.rate_factor, 0.5);
 }
 
 TEST(Msgs, ADepthFrameAndItsCameraCrossTheWireExactly) {

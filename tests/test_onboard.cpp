@@ -5,12 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
@@ -133,6 +136,7 @@ TEST(OnboardConfig, ErrorsNameTheLineAndTheKey) {
             std::string::npos);
   EXPECT_NE(configError("mission: {odometry_timeout_s: 0}").find("odometry_timeout_s"), std::string::npos);
   EXPECT_NE(configError("link: can").find("link 'can' is unknown; known: lcm, mavlink"), std::string::npos);
+  EXPECT_NE(configError("clock: gps").find("clock 'gps' is unknown; known: monotonic, sim"), std::string::npos);
   EXPECT_NE(configError("link: mavlink\nmavlink: {autopilot: inav}").find("mavlink autopilot 'inav' is unknown"), std::string::npos);
   EXPECT_NE(configError("link: mavlink\nmavlink: {baud: 12345}").find("mavlink.baud 12345 is not a standard rate"), std::string::npos);
   EXPECT_NE(configError("link: mavlink\nmavlink: {sysid: 0}").find("mavlink.sysid 0 outside [1, 255]"), std::string::npos);
@@ -370,4 +374,59 @@ TEST(OnboardReplay, ARecordedLogReplaysToTheSameMapTwice) {
             voxplore::testing::expectedFields(docs.at("voxplore-onboard transitions.csv"), {"always"}));
   EXPECT_THROW(replayLog(h.cfg, (dir / "missing.lcmlog").string(), (dir / "c").string()), Error);
   fs::remove_all(dir);
+}
+
+// The simulator's clock (clock: sim): it reads CLOCK_MONOTONIC until the first message, then
+// the message's time advanced by at most 0.1 s while messages come; it refuses a time behind
+// the newest and a bad rate factor; it never goes back; when the messages stop for 1 s of wall
+// time it runs on by itself at the last rate factor.
+TEST(RuntimeClock, FollowsTheSimulatorsClockHoldsAMomentAndRunsOnWhenItIsGone) {
+  RuntimeClock mono(false);
+  mono.onClock(5, 0.5);  // ignored on the monotonic clock
+  EXPECT_EQ(mono.stats().messages, 0u);
+  const TimeNs m0 = monotonicNow();
+  EXPECT_GE(mono.now(), m0);
+
+  RuntimeClock c(true);
+  EXPECT_GE(c.now(), m0);  // monotonic before the first message
+  const TimeNs t0 = monotonicNow() + 3'000'000'000;  // the simulator's time, 3 s ahead
+  c.onClock(t0, 0.5);
+  const TimeNs a = c.now();
+  EXPECT_GE(a, t0);
+  EXPECT_LE(a, t0 + RuntimeClock::kHoldAhead);
+  c.onClock(t0 - 1, 0.5);  // behind: refused
+  c.onClock(t0 + 10, std::nan(""));
+  c.onClock(t0 + 10, 0.0);
+  c.onClock(t0 + 10, 1e9);
+  c.countRefused();
+  EXPECT_EQ(c.stats().refused, 5u);
+  EXPECT_EQ(c.stats().messages, 1u);
+  // A simulator stalled for 0.4 s of wall time (0.2 s of its own): this clock stops 0.1 s ahead.
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  const TimeNs b = c.now();
+  EXPECT_EQ(b, t0 + RuntimeClock::kHoldAhead);
+  // A message behind what was read: the clock waits for it, it does not go back.
+  c.onClock(t0 + 50'000'000, 0.01);  // (slow: 5 s of wall time to reach what was read)
+  EXPECT_EQ(c.now(), b);
+  c.onClock(t0 + 200'000'000, 0.5);
+  EXPECT_GE(c.now(), t0 + 200'000'000);
+  EXPECT_EQ(c.stats().messages, 3u);
+  // Gone: after 1 s of silence the clock runs on at 0.5, past the hold.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  const TimeNs d = c.now();
+  EXPECT_EQ(c.stats().source_lost, 1u);
+  EXPECT_GE(d, t0 + 200'000'000 + 600'000'000);  // ≥ 1.2 s × 0.5
+  EXPECT_EQ(c.stats().rate_factor, 0.5);
+  // sleepUntil on the running clock returns once it is reached, or at once when stopped.
+  std::atomic<bool> running{true};
+  c.sleepUntil(d + 20'000'000, running);
+  EXPECT_GE(c.now(), d + 20'000'000);
+  running = false;
+  c.sleepUntil(d + 100'000'000'000, running);
+  EXPECT_LT(c.now(), d + 100'000'000'000);
+  // Messages again: followed again (no longer lost).
+  const TimeNs e = c.now() + 1'000'000'000;
+  c.onClock(e, 2.0);
+  EXPECT_GE(c.now(), e);
+  EXPECT_LE(c.now(), e + RuntimeClock::kHoldAhead);
 }

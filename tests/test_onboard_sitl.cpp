@@ -1,22 +1,27 @@
 // End to end in one process over memq://: voxplore-onboard's runtime (its threads, on the
-// monotonic clock) flies the simulated quadrotor of a real-time SITL run through the LCM
-// contract. It takes off, explores the small room, returns and lands; when the sensors'
-// stream dies it holds, then lands; when the onboard binary dies the simulated flight
-// controller holds position. (Between two processes over udpm: tests/onboard/two_process.cmake.)
+// monotonic clock, or on the simulator's at a rate factor) flies the simulated quadrotor of a
+// real-time SITL run through the LCM contract. It takes off, explores the small room, returns
+// and lands; when the sensors' stream dies it holds, then lands; when the onboard binary dies
+// the simulated flight controller holds position. (Between two processes over udpm: tests/onboard/two_process.cmake.)
 // With link: mavlink, the runtime takes the emulated PX4 into OFFBOARD over UDP.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <mutex>
 #include <cmath>
 #include <string>
 #include <thread>
 
+#include <unistd.h>
+
 #include <lcm/lcm-cpp.hpp>
 
 #include "onboard_config.hpp"
 #include "onboard_runtime.hpp"
+#include "output_schema.hpp"
 #include "sim/eval/observable_volume.hpp"
 #include "sim/sitl/exploration_run.hpp"
 #include "sim/sitl/lcm_onboard_link.hpp"
@@ -39,12 +44,13 @@ struct Sitl {
   std::atomic<bool> dispatching{true};
   std::thread dispatcher;
 
-  explicit Sitl(double budget_s) {
+  explicit Sitl(double budget_s, double rate_factor = 1.0) {
     scene = loadScene(std::string(VOXPLORE_SCENE_DIR) + "/test_room.yaml", &mesh);
     obs = computeObservableVolume(scene, mesh, scene.resolution_m);
     cfg.seed = 1;
     cfg.reconstruction = false;
     cfg.time_budget_s = budget_s;
+    cfg.rate_factor = rate_factor;
     onboard = parseOnboardConfig(onboardConfigText(scene, cfg), "sitl");
     onboard.mission.time_budget_s = 120.0;
   }
@@ -59,6 +65,27 @@ struct Sitl {
     if (dispatcher.joinable()) dispatcher.join();
   }
   ~Sitl() { stopDispatch(); }
+};
+
+/// One SITL flight over memq://: the run, its LCM link and the onboard runtime, flown to the
+/// run's end (fly) with the dispatcher running meanwhile.
+struct Flight {
+  Sitl& sitl;
+  ExplorationRun run;
+  LcmOnboardLink link;
+  OnboardRuntime rt;
+  explicit Flight(Sitl& s, const LcmOnboardLinkConfig& lc = {})
+      : sitl(s), run(s.scene, s.mesh, s.cfg, s.obs), link(s.lcm, false, lc), rt(s.onboard, s.lcm, false) {
+    run.setOnboardLink(&link);
+  }
+  const ExplorationRunResult& fly() {
+    sitl.dispatch();
+    rt.start();
+    const ExplorationRunResult& r = run.run();
+    rt.stop();
+    sitl.stopDispatch();
+    return r;
+  }
 };
 
 std::vector<FlightState> statesOf(const std::string& csv) {
@@ -81,15 +108,9 @@ std::vector<FlightState> statesOf(const std::string& csv) {
 TEST(OnboardSitl, TakesOffExploresTheRoomReturnsAndLands) {
   ASSERT_TRUE(Sitl(1).lcm.good());
   Sitl s(200.0);
-  ExplorationRun run(s.scene, s.mesh, s.cfg, s.obs);
-  LcmOnboardLink link(s.lcm, false);
-  run.setOnboardLink(&link);
-  OnboardRuntime rt(s.onboard, s.lcm, false);
-  s.dispatch();
-  rt.start();
-  const ExplorationRunResult& r = run.run();
-  rt.stop();
-  s.stopDispatch();
+  Flight f(s);
+  const ExplorationRunResult& r = f.fly();
+  OnboardRuntime& rt = f.rt;
   EXPECT_EQ(r.end_reason, "onboard landed: landed");
   EXPECT_EQ(r.collisions, 0u);
   EXPECT_GE(r.coverage, 0.90);
@@ -110,17 +131,11 @@ TEST(OnboardSitl, TakesOffExploresTheRoomReturnsAndLands) {
 
 TEST(OnboardSitl, WhenTheSensorsDieItHoldsThenLands) {
   Sitl s(120.0);
-  ExplorationRun run(s.scene, s.mesh, s.cfg, s.obs);
   LcmOnboardLinkConfig lc;
   lc.cut_sensors_after_s = 22.0;  // exploring by then
-  LcmOnboardLink link(s.lcm, false, lc);
-  run.setOnboardLink(&link);
-  OnboardRuntime rt(s.onboard, s.lcm, false);
-  s.dispatch();
-  rt.start();
-  const ExplorationRunResult& r = run.run();
-  rt.stop();
-  s.stopDispatch();
+  Flight f(s, lc);
+  const ExplorationRunResult& r = f.fly();
+  OnboardRuntime& rt = f.rt;
   EXPECT_EQ(r.end_reason, "onboard landed: landed");
   EXPECT_EQ(r.collisions, 0u);
   const std::string csv = rt.core().transitionsCsv();
@@ -170,6 +185,144 @@ TEST(OnboardSitl, WhenTheOnboardBinaryDiesTheFlightControllerHolds) {
   ASSERT_TRUE(held.allFinite());
   EXPECT_GT(last_t, stop_s + 4.0);
   EXPECT_LT(worst, 0.10);
+}
+
+/// The keys of the summary.json the runtime writes (nested as parent.child), without the drop
+/// reasons (keys of their own).
+static std::vector<std::string> writtenSummaryKeys(const OnboardRuntime& rt, const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("voxplore_onboard_sitl_" + name + "_" + std::to_string(::getpid()));
+  rt.writeOutputs(dir.string());
+  std::vector<std::string> keys = voxplore::testing::jsonKeys(dir / "summary.json");
+  keys.erase(std::remove_if(keys.begin(), keys.end(), [](const std::string& k) { return k.rfind("depth_dropped.", 0) == 0; }),
+             keys.end());
+  std::filesystem::remove_all(dir);
+  return keys;
+}
+
+static std::vector<std::string> expectedSummaryKeys(const std::vector<std::string>& conditions) {
+  return voxplore::testing::expectedFields(voxplore::testing::outputSchema(VOXPLORE_DOCS_DIR).at("voxplore-onboard summary.json"),
+                                           conditions);
+}
+
+/// The onboard clock's time of the first transition to `to` in a transitions CSV (s), or NaN.
+static double transitionTime(const std::string& csv, const char* to) {
+  const std::string key = std::string(",") + to + ",";
+  for (std::size_t at = csv.find('\n'); at != std::string::npos && at + 1 < csv.size(); at = csv.find('\n', at + 1)) {
+    const std::string line = csv.substr(at + 1, csv.find('\n', at + 1) - at - 1);
+    const std::size_t c1 = line.find(',');
+    const std::size_t c2 = line.find(',', c1 + 1);
+    if (c1 != std::string::npos && c2 != std::string::npos && line.compare(c2, key.size(), key) == 0)
+      return std::stod(line.substr(0, c1));
+  }
+  return NAN;
+}
+
+// At half real time the simulator publishes its clock and the onboard binary runs on it
+// (clock: sim): its mission's time budget, failsafe timers and stamps are simulated seconds.
+// The flight lands after 18 s (take-off, the turn, a moment of exploration), and the onboard's clock at the landing is the
+// simulator's time then (the run ends 1 s of simulated time after it hears "landed"); on the
+// wall clock it would be off by half the flight.
+TEST(OnboardSitl, AtHalfRealTimeTheOnboardRunsOnTheSimulatorsClock) {
+  Sitl s(90.0, 0.5);
+  ASSERT_EQ(s.onboard.clock, "sim");
+  s.onboard.mission.time_budget_s = 18.0;
+  LcmOnboardLinkConfig lc;
+  lc.sim_clock = true;
+  Flight f(s, lc);
+  const ExplorationRunResult& r = f.fly();
+  OnboardRuntime& rt = f.rt;
+  LcmOnboardLink& link = f.link;
+  EXPECT_EQ(r.end_reason, "onboard landed: landed");
+  EXPECT_EQ(r.collisions, 0u);
+  const std::string csv = rt.core().transitionsCsv();
+  EXPECT_EQ(statesOf(csv), (std::vector<FlightState>{FlightState::kTakeoff, FlightState::kInitSpin, FlightState::kExplore,
+                                                     FlightState::kReturn, FlightState::kLand, FlightState::kLanded}))
+      << csv;
+  EXPECT_NE(csv.find("time budget of 18 s spent"), std::string::npos) << csv;
+  const RuntimeClock::Stats k = rt.clock().stats();
+  EXPECT_GT(k.messages, 100u);
+  EXPECT_EQ(k.refused, 0u);
+  EXPECT_EQ(k.source_lost, 0u);
+  EXPECT_EQ(k.rate_factor, 0.5);
+  // The simulator's time of step 0 on the stamps' clock: its last clock message was the last
+  // odometry step's (at most 10 ms before the end).
+  const double t0_s = secondsBetween(0, link.now()) - r.sim_duration_s;
+  const double landed_s = transitionTime(csv, "landed") - t0_s;
+  ASSERT_TRUE(std::isfinite(landed_s)) << csv;
+  EXPECT_NEAR(r.sim_duration_s - landed_s, 1.0, 0.3) << csv << "\nsimulated duration " << r.sim_duration_s;
+  EXPECT_EQ(rt.core().counters().messages_refused, 0u);
+  EXPECT_EQ(writtenSummaryKeys(rt, "half_rate"), expectedSummaryKeys({"always", "the binary"}));
+}
+
+// SITL over MAVLink in one process: the runtime (link: mavlink) opens the pseudo-terminal of
+// the emulated PX4 as it opens a serial port, at 921600 baud paced, and flies the room through
+// it; a few seconds into the exploration the binary goes away, and PX4's offboard-loss
+// failsafe (1 s) takes the vehicle out of OFFBOARD into its hold, where it stays. (The whole
+// flight, take-off to landing, between the two binaries: tests/onboard/two_process.sh.)
+TEST(OnboardMavlinkSitl, WhenTheOnboardBinaryDiesThePx4EmulatorLeavesOffboardAndHolds) {
+  Sitl s(32.0);
+  ASSERT_TRUE(s.lcm.good());
+  const std::string pty = (std::filesystem::temp_directory_path() / ("voxplore_fc_" + std::to_string(::getpid()))).string();
+  FcSitlConfig fcc;
+  fcc.baud = 921600;
+  FcSitl fc(fcc, std::make_unique<PseudoTerminal>(pty), [] { return monotonicNow(); });
+  s.onboard.link = "mavlink";
+  s.onboard.mavlink.transport = "serial";
+  s.onboard.mavlink.serial.device = pty;
+  s.onboard.mavlink.serial.baud = 921600;
+  s.onboard.mavlink.link.takeoff_height_m = 0.8;
+  ASSERT_NO_THROW(s.onboard.validate());
+  ExplorationRun run(s.scene, s.mesh, s.cfg, s.obs);
+  LcmOnboardLink link(s.lcm, false);
+  run.setOnboardLink(&link);
+  run.setFlightController(&fc);
+  OnboardRuntime rt(s.onboard, s.lcm, false);
+  s.dispatch();
+  rt.start();
+  const auto t0 = std::chrono::steady_clock::now();
+  double stop_s = -1.0;
+  std::string mode_before;
+  std::thread killer([&] {
+    while (rt.core().state() != FlightState::kExplore && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(35))
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(std::chrono::seconds(4));
+    mode_before = fc.modeName();
+    stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    rt.stop();
+  });
+  const ExplorationRunResult& r = run.run();
+  killer.join();
+  s.stopDispatch();
+  ASSERT_GT(stop_s, 0.0);
+  ASSERT_LT(stop_s, 34.0);
+  EXPECT_EQ(mode_before, "OFFBOARD");
+  EXPECT_EQ(fc.modeName(), "AUTO.LOITER");
+  EXPECT_EQ(fc.offboardLosses(), 1u);
+  EXPECT_TRUE(fc.armed());  // holding in the air, not disarmed
+  EXPECT_EQ(r.collisions, 0u);
+  const FcSitl::Stats st = fc.stats();
+  EXPECT_EQ(st.bad_checksums, 0u);
+  EXPECT_EQ(st.write_failures, 0u);
+  EXPECT_GT(st.frames, 500u);
+  const links::FcState ls = rt.mavlinkLink()->state();
+  EXPECT_EQ(ls.commands_denied, 0u);
+  EXPECT_EQ(ls.commands_unanswered, 0u);
+  EXPECT_EQ(ls.frames_lost, 0u);
+  EXPECT_EQ(ls.parser.bad_checksums, 0u);
+  // From 1 s after the stop (the loss timeout) plus 1 s to settle, to the end: within 10 cm
+  // of one point.
+  Vec3 held = Vec3::Constant(NAN);
+  double worst = 0.0, last_t = 0.0;
+  for (const PoseSample& p : r.poses) {
+    if (p.t_s < stop_s + 2.0) continue;
+    if (!held.allFinite()) held = p.p_W;
+    worst = std::max(worst, (p.p_W - held).norm());
+    last_t = p.t_s;
+  }
+  ASSERT_TRUE(held.allFinite());
+  EXPECT_GT(last_t, stop_s + 4.0);
+  EXPECT_LT(worst, 0.10);
+  EXPECT_GT(held.z(), s.scene.box.min_W.z() + 0.5);  // in the air
 }
 
 // link: mavlink between the runtime and the emulated PX4 over UDP on loopback, in real time:
@@ -288,6 +441,9 @@ TEST(OnboardMavlink, ThePx4EmulatorIsTakenIntoOffboardNotArmedBeforeTheStartAndH
   s.lcm.unsubscribe(sub);
   EXPECT_TRUE(left);
   EXPECT_EQ(fc.modeName(), "AUTO.LOITER");
+  // summary.json carries the link's counters, as docs/outputs.md lists them.
+  const std::vector<std::string> keys = writtenSummaryKeys(rt, "mavlink");
+  EXPECT_EQ(keys, expectedSummaryKeys({"always", "the binary", "link: mavlink"}));
   EXPECT_EQ(fc.offboardLosses(), 1u);
   EXPECT_FALSE(fc.armed());
   for (const auto& c : fc.commands()) EXPECT_NE(c.command, voxplore::mavlink::mav_cmd::kComponentArmDisarm);

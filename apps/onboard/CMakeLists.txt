@@ -1,7 +1,7 @@
 # voxplore-onboard: the flight binary. Its logic (onboard_core), threads (onboard_runtime) and
 # settings are a library so that the suites and the simulator's SITL tests drive them too.
 find_package(CLI11 REQUIRED)
-add_library(voxplore_onboard STATIC onboard_config.cpp onboard_core.cpp onboard_runtime.cpp)
+add_library(voxplore_onboard STATIC onboard_config.cpp onboard_core.cpp onboard_runtime.cpp runtime_clock.cpp)
 add_library(voxplore::onboard ALIAS voxplore_onboard)
 target_include_directories(voxplore_onboard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(voxplore_onboard PUBLIC voxplore::msgs voxplore::mission voxplore::planning voxplore::recon

@@ -89,7 +89,10 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const FlightState s = rt->core().state();
-    if (!quiet && s != last) std::printf("[%8.2f s] %s: %s\n", elapsed, flightStateName(s), rt->core().stateReason().c_str());
+    if (!quiet && s != last) {
+      std::printf("[%8.2f s] %s: %s\n", elapsed, flightStateName(s), rt->core().stateReason().c_str());
+      std::fflush(stdout);
+    }
     last = s;
     if ((s == FlightState::kLanded || s == FlightState::kAborted) && !has_ended) {
       has_ended = true;
@@ -101,7 +104,7 @@ int main(int argc, char** argv) {
   }
   rt->stop();
   try {
-    rt->core().writeOutputs(out_dir);
+    rt->writeOutputs(out_dir);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "voxplore-onboard: %s\n", e.what());
     return 1;

@@ -13,6 +13,8 @@ namespace voxplore::onboard {
 using namespace yaml_fields;
 
 void OnboardConfig::validate() const {
+  if (clock != "monotonic" && clock != "sim")
+    throw InvalidArgument("onboard: clock '" + clock + "' is unknown; known: monotonic, sim");
   if (link != "lcm" && link != "mavlink") throw InvalidArgument("onboard: link '" + link + "' is unknown; known: lcm, mavlink");
   if (link == "mavlink") {
     if (mavlink.transport != "serial" && mavlink.transport != "udp")
@@ -73,6 +75,7 @@ OnboardConfig parseOnboardConfig(const std::string& text_in, const std::string& 
     eachKey(name, root, "the config", [&](const std::string& key, const YAML::Node& v, const YAML::Node& kn) {
       if (key == "lcm_url") c.lcm_url = text(name, v, key);
       else if (key == "link") c.link = text(name, v, key);
+      else if (key == "clock") c.clock = text(name, v, key);
       else if (key == "planner") c.planner = text(name, v, key);
       else if (key == "control_rate_hz") c.control_rate_hz = number(name, v, key);
       else if (key == "status_rate_hz") c.status_rate_hz = number(name, v, key);
@@ -198,6 +201,7 @@ OnboardConfig parseOnboardConfig(const std::string& text_in, const std::string& 
           else if (k == "arm") m.link.arm = boolean(name, x, k);
           else if (k == "setpoint_warmup_s") m.link.setpoint_warmup_s = number(name, x, k);
           else if (k == "setpoint_rate_hz") m.link.setpoint_rate_hz = number(name, x, k);
+          else if (k == "odometry_rate_hz") m.link.odometry_rate_hz = number(name, x, k);
           else if (k == "link_timeout_s") m.link.link_timeout_s = number(name, x, k);
           else if (k == "command_timeout_s") m.link.command_timeout_s = number(name, x, k);
           else if (k == "command_attempts") m.link.command_attempts = static_cast<int>(integer(name, x, k));
@@ -212,7 +216,7 @@ OnboardConfig parseOnboardConfig(const std::string& text_in, const std::string& 
           } else
             unknown(name, kk, "mavlink", k,
                     "autopilot, transport, device, baud, bind_host, bind_port, remote_host, remote_port, sysid, compid, "
-                    "target_sysid, target_compid, request_mode, arm, setpoint_warmup_s, setpoint_rate_hz, link_timeout_s, "
+                    "target_sysid, target_compid, request_mode, arm, setpoint_warmup_s, setpoint_rate_hz, odometry_rate_hz, link_timeout_s, "
                     "command_timeout_s, command_attempts, max_thrust_n, takeoff_height_m, send_odometry, signing_key, "
                     "require_signed, signing_link_id");
         });
@@ -225,7 +229,7 @@ OnboardConfig parseOnboardConfig(const std::string& text_in, const std::string& 
         });
       } else {
         unknown(name, kn, "top-level", key,
-                "lcm_url, link, planner, planner_params, control_rate_hz, status_rate_hz, depth_wait_s, depth_queue, "
+                "lcm_url, link, clock, planner, planner_params, control_rate_hz, status_rate_hz, depth_wait_s, depth_queue, "
                 "reconstruction, reconstruction_period_s, reconstruction_voxel_m, watchdog_s, planner_grace_s, camera, "
                 "map, vehicle, mission, mavlink, time_matching");
       }

@@ -37,6 +37,10 @@ struct OnboardConfig {
   /// VOXPLORE_VEHICLE and the references still go out on VOXPLORE_REFERENCE, for observers.
   std::string link = "lcm";
   OnboardMavlink mavlink;
+  /// The clock of the threads, the stamps and the failsafe timers: "monotonic"
+  /// (CLOCK_MONOTONIC, the drone) or "sim" (VOXPLORE_CLOCK, published by voxplore-sim --onboard
+  /// at a rate factor other than 1; runtime_clock.hpp).
+  std::string clock = "monotonic";
   CameraConfig camera = CameraConfig::flybo();  ///< T_BC from camera.mount_m and camera.tilt_rad
   MapperConfig mapper;                          ///< box, resolution, distance field, pixel policy
   FlightSupervisorConfig mission;               ///< the full mission (its geofence is the map box)

@@ -504,7 +504,7 @@ std::string OnboardCore::transitionsCsv() const {
   return o;
 }
 
-void OnboardCore::writeOutputs(const std::string& dir) const {
+void OnboardCore::writeOutputs(const std::string& dir, const std::string& extra_json) const {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -546,7 +546,9 @@ void OnboardCore::writeOutputs(const std::string& dir) const {
     << ",\n  \"safety_stops\": " << c.safety_stops << ",\n  \"geofence_clamps\": " << clamps
     << ",\n  \"map_latency_median_s\": " << num(c.map_latency_median_s) << ",\n  \"map_latency_p99_s\": "
     << num(c.map_latency_p99_s) << ",\n  \"plan_latency_median_s\": " << num(c.plan_latency_median_s)
-    << ",\n  \"plan_latency_p99_s\": " << num(c.plan_latency_p99_s) << "\n}\n";
+    << ",\n  \"plan_latency_p99_s\": " << num(c.plan_latency_p99_s);
+  if (!extra_json.empty()) j << ",\n  " << extra_json;
+  j << "\n}\n";
   writeFileAtomically((fs::path(dir) / "summary.json").string(), j.str());
 }
 

@@ -97,8 +97,9 @@ class OnboardCore {
   /// The transitions so far, as "t_s,from,to,reason" lines.
   std::string transitionsCsv() const;
   /// Writes map.vxm, reconstruction.ply (when enabled), transitions.csv and summary.json into
-  /// `dir` (created), each atomically. Throws Error on failure.
-  void writeOutputs(const std::string& dir) const;
+  /// `dir` (created), each atomically; `extra_json` (members "\"key\": value", comma-separated)
+  /// goes at the end of summary.json's object. Throws Error on failure.
+  void writeOutputs(const std::string& dir, const std::string& extra_json = "") const;
   const OnboardConfig& config() const { return config_; }
   /// The map (only while no other thread runs).
   const OccupancyMap& map() const { return mapper_.map(); }

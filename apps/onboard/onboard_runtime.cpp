@@ -4,31 +4,21 @@
 #include <cmath>
 #include <cstring>
 #include <ctime>
+#include <sstream>
 
+#include "text_out.hpp"
 #include "voxplore/core/error.hpp"
 
 namespace voxplore::onboard {
 
 namespace vm = voxplore_msgs;
 
-TimeNs monotonicNow() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 namespace {
 const char* const kInputs[] = {msgs::kDepthChannel, msgs::kOdometryChannel, msgs::kVehicleChannel, msgs::kCommandChannel};
-
-void sleepUntil(TimeNs t) {
-  timespec ts;
-  ts.tv_sec = static_cast<time_t>(t / 1000000000);
-  ts.tv_nsec = static_cast<long>(t % 1000000000);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
-}
 }  // namespace
 
 OnboardRuntime::OnboardRuntime(const OnboardConfig& config, lcm::LCM& lcm, bool dispatch, const std::string& record_path)
-    : config_(config), lcm_(lcm), dispatch_(dispatch) {
+    : config_(config), lcm_(lcm), dispatch_(dispatch), clock_(config.clock == "sim") {
   if (!record_path.empty()) {
     log_ = std::make_unique<lcm::LogFile>(record_path, "w");
     if (!log_->good()) throw Error("cannot create the LCM log " + record_path);
@@ -36,7 +26,7 @@ OnboardRuntime::OnboardRuntime(const OnboardConfig& config, lcm::LCM& lcm, bool 
   if (config_.link == "mavlink") {
     if (config_.mavlink.transport == "udp") transport_ = std::make_unique<links::UdpTransport>(config_.mavlink.udp);
     else transport_ = std::make_unique<links::SerialTransport>(config_.mavlink.serial);
-    mavlink_ = std::make_unique<links::MavlinkLink>(config_.mavlink.link, *transport_, monotonicNow);
+    mavlink_ = std::make_unique<links::MavlinkLink>(config_.mavlink.link, *transport_, [this] { return clock_.now(); });
   }
   core_ = std::make_unique<OnboardCore>(
       config_,
@@ -44,8 +34,9 @@ OnboardRuntime::OnboardRuntime(const OnboardConfig& config, lcm::LCM& lcm, bool 
         publish(ch, b);
         if (mavlink_ && std::strcmp(ch, msgs::kReferenceChannel) == 0) toFlightController(b);
       },
-      monotonicNow);
+      [this] { return clock_.now(); });
   for (const char* ch : kInputs) subscriptions_.push_back(lcm_.subscribe(ch, &OnboardRuntime::handle, this));
+  if (clock_.followsSim()) subscriptions_.push_back(lcm_.subscribe(msgs::kClockChannel, &OnboardRuntime::handle, this));
 }
 
 OnboardRuntime::~OnboardRuntime() {
@@ -58,7 +49,7 @@ void OnboardRuntime::record(const std::string& channel, const void* data, int si
   std::lock_guard<std::mutex> lk(log_mutex_);
   lcm::LogEvent ev;
   ev.eventnum = log_events_++;
-  ev.timestamp = monotonicNow() / 1000;  // µs on the monotonic clock (lcm-logplayer paces by differences)
+  ev.timestamp = clock_.now() / 1000;  // µs on the runtime clock (lcm-logplayer paces by differences)
   ev.channel = channel;
   ev.datalen = size;
   ev.data = const_cast<void*>(data);
@@ -68,9 +59,16 @@ void OnboardRuntime::record(const std::string& channel, const void* data, int si
 void OnboardRuntime::handle(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
   if (rbuf->data_size > static_cast<std::uint32_t>(INT32_MAX)) return;
   const int size = static_cast<int>(rbuf->data_size);
+  if (channel == msgs::kClockChannel) {
+    vm::sim_clock_t m;
+    std::string why;
+    if (msgs::decode(rbuf->data, size, &m, &why)) clock_.onClock(m.header.stamp_ns, m.rate_factor);
+    else clock_.countRefused();
+    return;  // not recorded: the log's event times are on this clock already
+  }
   record(channel, rbuf->data, size);
   if (mavlink_ && channel == msgs::kVehicleChannel) return;  // our own publication: the link is the source
-  core_->onMessage(channel, rbuf->data, size, monotonicNow());
+  core_->onMessage(channel, rbuf->data, size, clock_.now());
   if (mavlink_ && config_.mavlink.send_odometry && channel == msgs::kOdometryChannel) {
     vm::odometry_t m;
     msgs::Odometry o;
@@ -98,7 +96,7 @@ void OnboardRuntime::toFlightController(const std::vector<std::uint8_t>& bytes) 
       }
     }
   }
-  const TimeNs now = monotonicNow();
+  const TimeNs now = clock_.now();
   mavlink_->tick(now, target);
   const links::FcState s = mavlink_->state();
   if (m.mission_state == "LANDED" && s.armed && !disarm_asked_) {
@@ -131,6 +129,25 @@ void OnboardRuntime::publish(const char* channel, const std::vector<std::uint8_t
   record(channel, bytes.data(), static_cast<int>(bytes.size()));
 }
 
+void OnboardRuntime::writeOutputs(const std::string& dir) const {
+  std::ostringstream j;
+  const RuntimeClock::Stats k = clock_.stats();
+  j << "\"clock\": {\"source\": \"" << (clock_.followsSim() ? "sim" : "monotonic") << "\", \"messages\": " << k.messages
+    << ", \"refused\": " << k.refused << ", \"source_lost\": " << k.source_lost << ", \"rate_factor\": " << k.rate_factor
+    << "}";
+  if (mavlink_) {
+    const links::FcState s = mavlink_->state();
+    j << ",\n  \"mavlink\": {\"link_ok\": " << (s.link_ok ? "true" : "false") << ", \"mode\": " << text_out::jsonString(s.mode)
+      << ", \"setpoints_sent\": " << s.setpoints_sent << ", \"commands_sent\": " << s.commands_sent
+      << ", \"commands_denied\": " << s.commands_denied << ", \"commands_unanswered\": " << s.commands_unanswered
+      << ", \"frames_received\": " << s.frames_received << ", \"frames_lost\": " << s.frames_lost
+      << ", \"bytes_sent\": " << s.bytes_sent << ", \"bytes_received\": " << s.bytes_received
+      << ", \"write_failures\": " << s.write_failures << ", \"bad_checksums\": " << s.parser.bad_checksums
+      << ", \"garbage_bytes\": " << s.parser.garbage_bytes << "}";
+  }
+  core_->writeOutputs(dir, j.str());
+}
+
 void OnboardRuntime::start() {
   if (running_) return;
   running_ = true;
@@ -141,13 +158,13 @@ void OnboardRuntime::start() {
   // Mapping: frames as they come (and as their odometry comes).
   threads_.emplace_back([this] {
     while (running_) {
-      if (core_->mapStep(monotonicNow()) == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      if (core_->mapStep(clock_.now()) == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
   });
   // The distance field: refreshed every edf_period_s (the planner refreshes it too).
   threads_.emplace_back([this] {
     while (running_) {
-      core_->fieldStep(monotonicNow());
+      core_->fieldStep(clock_.now());
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   });
@@ -166,16 +183,16 @@ void OnboardRuntime::start() {
   // ticks it skipped are not made up.
   threads_.emplace_back([this] {
     const TimeNs period = nanoseconds(1.0 / config_.control_rate_hz);
-    TimeNs next = monotonicNow();
+    TimeNs next = clock_.now();
     while (running_) {
-      core_->controlStep(monotonicNow());
+      core_->controlStep(clock_.now());
       next += period;
-      const TimeNs now = monotonicNow();
+      const TimeNs now = clock_.now();
       if (now > next) {
         core_->countControlOverrun();
         next = now + period - (now - next) % period;
       }
-      sleepUntil(next);
+      clock_.sleepUntil(next, running_);
     }
   });
 }
@@ -186,7 +203,7 @@ void OnboardRuntime::stop() {
   threads_.clear();
   // Stop commanding: the flight controller's own failsafe (the stand-in: hold) takes over.
   vm::reference_t r;
-  r.header = msgs::header(monotonicNow(), -1, "world");
+  r.header = msgs::header(clock_.now(), -1, "world");
   r.kind = vm::reference_t::KIND_NONE;
   r.mission_state = "shutdown";
   std::vector<std::uint8_t> b(static_cast<std::size_t>(r.getEncodedSize()));

@@ -1,5 +1,5 @@
 // voxplore-onboard's threads around OnboardCore (docs/onboard.md): LCM receiving, mapping,
-// planning and the control loop, on the monotonic clock, with the recording of the traffic
+// planning and the control loop, on the runtime clock (monotonic, or the simulator's), with the recording of the traffic
 // to an LCM log and the replay of such a log.
 #pragma once
 
@@ -12,14 +12,11 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "onboard_core.hpp"
+#include "runtime_clock.hpp"
 #include "voxplore/links/byte_transport.hpp"
 #include "voxplore/links/mavlink_link.hpp"
 
 namespace voxplore::onboard {
-
-/// Nanoseconds of CLOCK_MONOTONIC (std::chrono::steady_clock on Linux): the clock every
-/// stamp of the contract is on.
-TimeNs monotonicNow();
 
 class OnboardRuntime {
  public:
@@ -41,6 +38,11 @@ class OnboardRuntime {
   bool running() const { return running_; }
 
   OnboardCore& core() { return *core_; }
+  /// The clock every stamp of the contract is on (config clock: monotonic or sim).
+  RuntimeClock& clock() { return clock_; }
+  /// The core's outputs (OnboardCore::writeOutputs) with the runtime's own figures in
+  /// summary.json: the clock ("clock") and, with link: mavlink, the link's counters ("mavlink").
+  void writeOutputs(const std::string& dir) const;
   /// The MAVLink link (link: mavlink), or null.
   const links::MavlinkLink* mavlinkLink() const { return mavlink_.get(); }
 
@@ -55,6 +57,7 @@ class OnboardRuntime {
   OnboardConfig config_;
   lcm::LCM& lcm_;
   bool dispatch_;
+  RuntimeClock clock_;
   std::unique_ptr<OnboardCore> core_;
   std::vector<lcm::Subscription*> subscriptions_;
   std::unique_ptr<lcm::LogFile> log_;

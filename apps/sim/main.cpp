@@ -116,6 +116,11 @@ int main(int argc, char** argv) {
   app.add_option("--config", config_file, "YAML file of run settings (rates, noise, planner_params, ...)");
   app.add_option("--threads", threads, "depth rendering threads (default 2)");
   app.add_flag("--realtime", realtime, "pace simulated time to the wall clock (default: as fast as possible)");
+  double rate_factor = 1.0;
+  app.add_option("--rate-factor", rate_factor,
+                 "with --realtime or --onboard: simulated seconds per wall second, [0.01, 100] (other than 1 with "
+                 "--onboard, voxplore-onboard runs on the simulator's clock: clock: sim)")
+      ->capture_default_str();
   app.add_flag("--deterministic", deterministic,
                "charge a fixed modelled planning time and stop RRT* on iterations: bit-for-bit replays");
   app.add_flag("--control-on-odometry", control_on_odometry, "fly on noisy odometry instead of ground truth");
@@ -139,6 +144,20 @@ int main(int argc, char** argv) {
                  "write the voxplore-onboard config that flies this scene and run config in SITL, then exit");
   app.add_option("--cut-sensors-after", cut_sensors_after,
                  "with --onboard: stop publishing depth and odometry after this many seconds (a failsafe test)");
+  sim::SitlFcSettings fc_settings;
+  app.add_option("--fc", fc_settings.autopilot,
+                 "with --onboard (and --write-onboard-config): SITL over MAVLink, an emulated flight controller "
+                 "instead of the LCM stand-in")
+      ->check(CLI::IsMember({"px4", "ardupilot"}));
+  app.add_option("--fc-transport", fc_settings.transport, "with --fc: serial (a pseudo-terminal) or udp")
+      ->check(CLI::IsMember({"serial", "udp"}))
+      ->capture_default_str();
+  app.add_option("--fc-device", fc_settings.device, "with --fc: the pseudo-terminal's path (a symbolic link)")
+      ->capture_default_str();
+  app.add_option("--fc-baud", fc_settings.baud, "with --fc: the UART rate the bytes are paced at (8N1)")->capture_default_str();
+  app.add_option("--fc-udp-port", fc_settings.udp_port, "with --fc-transport udp: the emulator's UDP port")
+      ->check(CLI::Range(1, 65535))
+      ->capture_default_str();
   std::string sysid_flight_log;
   app.add_option("--sysid-flight", sysid_flight_log,
                  "fly the attitude-identification pattern (free space, 60 s of random roll and pitch steps through the "
@@ -250,11 +269,23 @@ int main(int argc, char** argv) {
     }
     if (threads != 0) cfg.render_threads = threads;
     if (realtime) cfg.realtime = true;
+    if (rate_factor != 1.0) {
+      if (!realtime && !onboard && write_onboard_config.empty()) {
+        std::fprintf(stderr, "error: --rate-factor paces a run: it needs --realtime, --onboard or --write-onboard-config\n");
+        return 2;
+      }
+      cfg.rate_factor = rate_factor;
+    }
     if (deterministic) cfg.deterministic = true;
     if (control_on_odometry) cfg.control_on_odometry = true;
     if (no_noise) cfg.depth_noise = cfg.odometry_noise = false;
     if (no_reconstruction) cfg.reconstruction = false;
     if (!mission_kind.empty()) cfg.full_mission = mission_kind == "full";
+    if (!fc_settings.autopilot.empty() && !onboard && write_onboard_config.empty()) {
+      std::fprintf(stderr, "error: --fc emulates the flight controller of SITL over MAVLink: it needs --onboard or "
+                           "--write-onboard-config\n");
+      return 2;
+    }
     if (onboard && cfg.full_mission) {
       std::fprintf(stderr, "error: --onboard flies the onboard binary's own full mission; --mission full (or mission: "
                            "full) is for runs without it\n");
@@ -273,7 +304,7 @@ int main(int argc, char** argv) {
     TriangleMesh mesh;
     const sim::Scene scene = sim::builtinScene(scene_arg, sceneDir(), &mesh);
     if (!write_onboard_config.empty()) {
-      writeFileAtomically(write_onboard_config, sim::onboardConfigText(scene, cfg));
+      writeFileAtomically(write_onboard_config, sim::onboardConfigText(scene, cfg, fc_settings));
       std::printf("onboard config for scene %s in %s\n", scene.name.c_str(), write_onboard_config.c_str());
       return 0;
     }
@@ -313,6 +344,7 @@ int main(int argc, char** argv) {
     sim::ExplorationRun run(scene, mesh, cfg, obs, cfg.reconstruction ? &gt : nullptr);
     std::unique_ptr<lcm::LCM> lcm;
     std::unique_ptr<sim::LcmOnboardLink> link;
+    std::unique_ptr<sim::FcSitl> fc_sitl;  // after the link: it reads the link's clock
     if (onboard) {
       lcm = std::make_unique<lcm::LCM>(lcm_url);
       if (!lcm->good()) {
@@ -322,8 +354,27 @@ int main(int argc, char** argv) {
       }
       sim::LcmOnboardLinkConfig lc;
       lc.cut_sensors_after_s = cut_sensors_after;
+      lc.sim_clock = cfg.rate_factor != 1.0;
       link = std::make_unique<sim::LcmOnboardLink>(*lcm, true, lc);
       run.setOnboardLink(link.get());
+      if (!fc_settings.autopilot.empty()) {
+        sim::FcSitlConfig fcc;
+        fcc.emulator.personality = fc_settings.autopilot == "px4" ? links::Autopilot::kPx4 : links::Autopilot::kArduPilot;
+        std::unique_ptr<links::ByteTransport> port;
+        if (fc_settings.transport == "udp") {
+          fcc.baud = 0;
+          port = std::make_unique<links::UdpTransport>(links::UdpSettings{"127.0.0.1", fc_settings.udp_port, "127.0.0.1", 0});
+        } else {
+          fcc.baud = fc_settings.baud;
+          port = std::make_unique<sim::PseudoTerminal>(fc_settings.device);
+        }
+        const std::string where = port->describe();
+        sim::OnboardLink* clock_link = link.get();
+        fc_sitl = std::make_unique<sim::FcSitl>(fcc, std::move(port), [clock_link] { return clock_link->now(); });
+        run.setFlightController(fc_sitl.get());
+        std::printf("SITL over MAVLink: an emulated %s on %s%s\n", fc_settings.autopilot == "px4" ? "PX4" : "ArduCopter",
+                    where.c_str(), fcc.baud > 0 ? (", paced at " + std::to_string(fcc.baud) + " baud").c_str() : "");
+      }
       std::printf("SITL over %s: waiting for voxplore-onboard's references (the vehicle hovers meanwhile)\n", lcm_url.c_str());
       std::fflush(stdout);
     }
@@ -341,6 +392,16 @@ int main(int argc, char** argv) {
                      p.explored_m3, 100.0 * p.coverage, p.real_time_factor, p.phase.c_str());
       }
     });
+    if (fc_sitl) {
+      const sim::FcSitl::Stats f = fc_sitl->stats();
+      const double d = std::max(r.sim_duration_s, 1e-9);
+      std::printf("flight controller: %s, %llu setpoints, %llu frames in (%llu bad checksums); bytes in %llu, out %llu; "
+                  "UART busy %.1f %% in, %.1f %% out; %llu offboard losses\n",
+                  fc_sitl->modeName().c_str(), static_cast<unsigned long long>(fc_sitl->setpointsReceived()),
+                  static_cast<unsigned long long>(f.frames), static_cast<unsigned long long>(f.bad_checksums),
+                  static_cast<unsigned long long>(f.bytes_in), static_cast<unsigned long long>(f.bytes_out),
+                  100.0 * f.busy_in_s / d, 100.0 * f.busy_out_s / d, static_cast<unsigned long long>(fc_sitl->offboardLosses()));
+    }
     sim::writeRunOutputs(r, run.map(), out_dir, cfg.reconstruction ? &run.reconstruction() : nullptr);
     if (!no_plot) plotRun(out_dir);
 

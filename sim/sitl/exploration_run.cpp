@@ -75,6 +75,9 @@ struct ExplorationRun::Impl {
 
   // SITL with the onboard binary (setOnboardLink).
   OnboardLink* link = nullptr;
+  FcSitl* fc_sitl = nullptr;    ///< SITL over MAVLink (setFlightController)
+  bool fc_airborne = false;     ///< the emulated flight controller has had the vehicle take off
+  Vec3 spawn_W = Vec3::Zero();  ///< the take-off point (beginMission)
   TimeNs link_t0 = 0;           ///< the link's clock at step 0
   FlatReference fc_hold;        ///< the stand-in flight controller's hold
   FlatReference land_hold;      ///< where it touched down
@@ -218,7 +221,7 @@ struct ExplorationRun::Impl {
   }
 
   void beginMission() {
-    const Vec3 spawn_W = spawnPoint();
+    spawn_W = spawnPoint();
     QuadrotorState s0;
     s0.p_W = spawn_W;
     s0.R_WB = bodyPose(Vec3::Zero(), scene.start.yaw_rad).linear();
@@ -303,6 +306,23 @@ struct ExplorationRun::Impl {
     return flightControllerReference(fresh, r.flat, s);
   }
 
+  /// The emulated flight controller (SITL over MAVLink): stepped with the vehicle's state, it
+  /// says what to fly. Its land detector is the run's (a touchdown under a descending
+  /// reference); before the first take-off and after a touchdown the vehicle is on the ground.
+  /// Disarmed, the vehicle is held where it is (the simulated quadrotor has no landing gear to
+  /// stand on).
+  FlatReference emulatedFcReference(const QuadrotorState& s) {
+    FcVehicle v;
+    v.p_W = s.p_W;
+    v.v_W = s.v_W;
+    v.q_WB = Eigen::Quaterniond(s.R_WB);
+    v.on_ground = !fc_airborne || landed;
+    fc_sitl->step(link->now(), v);
+    const FcOutput o = fc_sitl->output();
+    if (o.motors && !landed && s.p_W.z() > spawn_W.z() + 0.15) fc_airborne = true;
+    return flightControllerReference(o.motors && !o.attitude, o.flat, s);
+  }
+
   /// The flight controller's reference: `want` while `fresh`; else a hold where the vehicle
   /// was when the references stopped. Its land detector: a descending reference while the
   /// collision sphere is within 5 cm of the scene underneath is a touchdown; it then holds
@@ -353,8 +373,14 @@ struct ExplorationRun::Impl {
     result.observable_m3 = observable_m3;
 
     beginMission();
+    // At a rate factor other than 1 the onboard binary runs on the simulator's clock, which
+    // starts at the link's clock and follows simulated time (published with the odometry).
+    const bool sim_clock = link != nullptr && cfg.rate_factor != 1.0;
+    Clock::time_point pace0 = wall0;
     if (link) {
       link_t0 = link->now();
+      pace0 = Clock::now();
+      if (sim_clock) link->sendClock(link_t0, cfg.rate_factor);
       fc_hold = FlatReference::hover(quad.state().p_W, scene.start.yaw_rad);
     }
     std::int64_t k_onboard_end = -1;  ///< 1 s after the onboard reported the end
@@ -401,7 +427,12 @@ struct ExplorationRun::Impl {
         ps.v_W = s.v_W;
         result.poses.push_back(ps);
         if (supervisor) supervisor->onOdometry(t, T_WB_est);
-        if (link) {
+        if (sim_clock) {
+          // The stamps are simulated time, and so is the onboard's clock: a simulation that
+          // falls behind its pace slows both.
+          link->sendClock(link_t0 + t, cfg.rate_factor);
+          link->sendOdometry(link_t0 + t, T_WB_est, s.v_W, s.omega_B);
+        } else if (link) {
           // The stamps follow simulated time on the link's clock; a simulation that falls
           // behind the wall clock (a loaded machine) moves that clock forward, so a stamp is
           // never older than the time it is sent at by more than 50 ms.
@@ -410,7 +441,7 @@ struct ExplorationRun::Impl {
           link->sendOdometry(link_t0 + t, T_WB_est, s.v_W, s.omega_B);
         }
       }
-      if (link && k % vehicle_every == 0) link->sendVehicle(link_t0 + t, true, landed);
+      if (link && !fc_sitl && k % vehicle_every == 0) link->sendVehicle(link_t0 + t, true, landed);
       if (k % depth_every == 0) {
         depth_camera.render(T_WB_true * T_BC, &ideal);
         depth_noise.apply(ideal, &noisy);
@@ -464,7 +495,7 @@ struct ExplorationRun::Impl {
           break;
         }
       } else if (link) {
-        cmd.reference = standInReference(s);
+        cmd.reference = fc_sitl ? emulatedFcReference(s) : standInReference(s);
         link_reference = cmd.reference;
         const std::string state = link->missionState();
         if (k_onboard_end < 0 && (state == "landed" || state == "aborted")) k_onboard_end = k + stepsPerPeriod("end", 1.0, dt);
@@ -514,10 +545,12 @@ struct ExplorationRun::Impl {
       }
 
       if ((cfg.realtime || link) && k % odo_every == 0) {
-        // With the onboard binary, paced on the link's clock from the first step (the stamps'
-        // origin): never ahead of the stamps, so no stamp lies in the future.
-        const double ahead = link ? secondsBetween(link->now(), link_t0 + timeOf(k + 1))
-                                  : static_cast<double>(k + 1) * dt - secondsSince(wall0);
+        // With the onboard binary at a rate factor of 1, paced on the link's clock from the
+        // first step (the stamps' origin): never ahead of the stamps, so no stamp lies in the
+        // future. Otherwise on the wall clock, rate_factor simulated seconds per second.
+        const double ahead = link && !sim_clock
+                                 ? secondsBetween(link->now(), link_t0 + timeOf(k + 1))
+                                 : static_cast<double>(k + 1) * dt / cfg.rate_factor - secondsSince(pace0);
         if (ahead > 0.0) std::this_thread::sleep_for(std::chrono::duration<double>(ahead));
       }
       if (progress && k % vol_every == 0) {
@@ -643,6 +676,8 @@ ExplorationRun::ExplorationRun(const Scene& scene, const TriangleMesh& mesh, con
 }
 
 ExplorationRun::~ExplorationRun() = default;
+
+void ExplorationRun::setFlightController(FcSitl* fc) { impl_->fc_sitl = fc; }
 
 void ExplorationRun::setOnboardLink(OnboardLink* link) {
   if (link && impl_->cfg.full_mission)

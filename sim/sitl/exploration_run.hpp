@@ -24,6 +24,7 @@
 #include "sim/eval/run_outputs.hpp"
 #include "sim/sitl/onboard_link.hpp"
 #include "sim/sitl/run_config.hpp"
+#include "sim/vehicle/fc_sitl.hpp"
 #include "sim/world/scene.hpp"
 #include "voxplore/control/controller.hpp"
 #include "voxplore/core/occupancy_map.hpp"
@@ -96,6 +97,10 @@ class ExplorationRun {
   /// (its own map of the same frames). It ends when the onboard reports "landed" or "aborted"
   /// (and 1 s more), at the time budget, or on a collision. Call before run().
   void setOnboardLink(OnboardLink* link);
+  /// SITL over MAVLink (with an onboard link): the emulated flight controller `fc` (which must
+  /// outlive run()) flies the vehicle instead of the LCM references, and the vehicle's state
+  /// goes to the onboard binary through it, not over LCM. Call before run().
+  void setFlightController(FcSitl* fc);
   const ExplorationRunResult& run(const ProgressCallback& progress = {});
   const ExplorationRunResult& result() const;
   const voxplore::OccupancyMap& map() const;

@@ -18,12 +18,12 @@ void publishMessage(lcm::LCM& lcm, const char* channel, const M& m) {
 }
 }  // namespace
 
-std::string onboardConfigText(const Scene& scene, const ExplorationRunConfig& c) {
+std::string onboardConfigText(const Scene& scene, const ExplorationRunConfig& c, const SitlFcSettings& fc) {
   const CameraConfig cam = scene.cameraConfig();
   char b[4096];
   std::snprintf(b, sizeof b,
                 "# voxplore-onboard settings for SITL in scene %s (voxplore-sim --write-onboard-config)\n"
-                "planner: %s\n"
+                "planner: %s\n%s"
                 "camera: {width: %d, height: %d, fx: %.17g, fy: %.17g, cx: %.17g, cy: %.17g, d_min_m: %.17g, d_max_m: %.17g,\n"
                 "         mount_m: [%.17g, %.17g, %.17g], tilt_rad: %.17g}\n"
                 "map: {box_min_m: [%.17g, %.17g, %.17g], box_max_m: [%.17g, %.17g, %.17g], resolution_m: %.17g,\n"
@@ -33,7 +33,9 @@ std::string onboardConfigText(const Scene& scene, const ExplorationRunConfig& c)
                 "          planner_budget_s: %.17g, planner_iterations: %d, max_failed_iterations: %d,\n"
                 "          planning_margin_voxels: %.17g, tracking_margin_m: %.17g}\n"
                 "reconstruction: %s\n",
-                scene.name.c_str(), c.planner.c_str(), cam.width_px, cam.height_px, cam.fx_px, cam.fy_px, cam.cx_px,
+                scene.name.c_str(), c.planner.c_str(),
+                c.rate_factor != 1.0 ? "clock: sim  # the simulator's clock: it runs at a rate factor other than 1\n" : "",
+                cam.width_px, cam.height_px, cam.fx_px, cam.fy_px, cam.cx_px,
                 cam.cy_px, cam.d_min_m, cam.d_max_m, c.camera_mount_m.x(), c.camera_mount_m.y(), c.camera_mount_m.z(),
                 c.camera_tilt_rad, scene.box.min_W.x(), scene.box.min_W.y(), scene.box.min_W.z(), scene.box.max_W.x(),
                 scene.box.max_W.y(), scene.box.max_W.z(), scene.resolution_m, c.edf_clip_m, c.edf_period_s,
@@ -43,6 +45,14 @@ std::string onboardConfigText(const Scene& scene, const ExplorationRunConfig& c)
                 c.deterministic ? c.deterministic_rrt_iterations : 0, c.max_failed_iterations,
                 c.planning_margin_voxels, c.tracking_margin_m, c.reconstruction ? "true" : "false");
   std::string out = b;
+  if (!fc.autopilot.empty()) {
+    out += "link: mavlink\nmavlink: {autopilot: " + fc.autopilot + ", transport: " + fc.transport;
+    if (fc.transport == "udp")
+      out += ", bind_host: 127.0.0.1, bind_port: 0, remote_host: 127.0.0.1, remote_port: " + std::to_string(fc.udp_port);
+    else
+      out += ", device: \"" + fc.device + "\", baud: " + std::to_string(fc.baud);
+    out += ", takeoff_height_m: 0.8}\n";
+  }
   if (!c.planner_params.empty()) {
     out += "planner_params:\n";
     for (const auto& [k, v] : c.planner_params) out += "  " + k + ": \"" + v + "\"\n";
@@ -68,6 +78,10 @@ LcmOnboardLink::~LcmOnboardLink() {
 }
 
 TimeNs LcmOnboardLink::now() {
+  if (config_.sim_clock) {
+    const TimeNs t = clock_.load();
+    if (t >= 0) return t;
+  }
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
@@ -114,6 +128,14 @@ void LcmOnboardLink::sendVehicle(TimeNs stamp, bool armed, bool landed) {
   v.link_age_s = 0.0;
   v.link = "inprocess";
   publishMessage(lcm_, msgs::kVehicleChannel, v);
+}
+
+void LcmOnboardLink::sendClock(TimeNs stamp, double rate_factor) {
+  clock_.store(stamp);
+  vm::sim_clock_t m;
+  m.header = msgs::header(stamp, seq_clock_++, "");
+  m.rate_factor = rate_factor;
+  publishMessage(lcm_, msgs::kClockChannel, m);
 }
 
 void LcmOnboardLink::onReference(const lcm::ReceiveBuffer* rbuf, const std::string&) {

@@ -21,13 +21,26 @@ struct LcmOnboardLinkConfig {
   /// Stop publishing depth and odometry this many seconds after the first was sent (< 0:
   /// never): the sensors' stream dies, as when a driver crashes.
   double cut_sensors_after_s = -1.0;
+  /// now() reads the simulated time of the last sendClock() instead of the monotonic clock
+  /// (SITL at a rate factor other than 1).
+  bool sim_clock = false;
+};
+
+/// SITL over MAVLink (voxplore-sim --onboard --fc): where the emulated flight controller is.
+struct SitlFcSettings {
+  std::string autopilot;            ///< "px4" or "ardupilot"; "" for the LCM stand-in
+  std::string transport = "serial"; ///< "serial" (a pseudo-terminal) or "udp"
+  std::string device = "/tmp/voxplore-fc";  ///< the pseudo-terminal's stable path
+  int baud = 921600;                ///< the paced UART rate
+  int udp_port = 14580;             ///< the emulator's port (PX4 SITL's offboard port)
 };
 
 /// The voxplore-onboard settings (YAML) that fly `scene` as the run config `c` would, in
 /// SITL: the scene's box, resolution, camera and its mount, radius and limits; the
 /// simulator's pixel policy; the take-off from the run's spawn point (0.8 m below the start
-/// pose) and an automatic start; the planner, its settings and budget.
-std::string onboardConfigText(const Scene& scene, const ExplorationRunConfig& c);
+/// pose) and an automatic start; the planner, its settings and budget; `clock: sim` at a rate
+/// factor other than 1; with `fc`, link: mavlink to the emulated flight controller.
+std::string onboardConfigText(const Scene& scene, const ExplorationRunConfig& c, const SitlFcSettings& fc = {});
 
 class LcmOnboardLink final : public OnboardLink {
  public:
@@ -40,6 +53,7 @@ class LcmOnboardLink final : public OnboardLink {
   void sendOdometry(TimeNs stamp, const Transform& T_WB, const Vec3& v_W, const Vec3& omega_B) override;
   void sendDepth(TimeNs stamp, const DepthImage& depth_m, const CameraConfig& camera) override;
   void sendVehicle(TimeNs stamp, bool armed, bool landed) override;
+  void sendClock(TimeNs stamp, double rate_factor) override;
   LinkReference reference() override;
   std::string missionState() override;
   std::string missionReason() override;
@@ -58,7 +72,8 @@ class LcmOnboardLink final : public OnboardLink {
   std::mutex mutex_;
   LinkReference reference_;
   std::string state_, reason_;
-  std::int64_t seq_odometry_ = 0, seq_depth_ = 0, seq_vehicle_ = 0;
+  std::int64_t seq_odometry_ = 0, seq_depth_ = 0, seq_vehicle_ = 0, seq_clock_ = 0;
+  std::atomic<TimeNs> clock_{-1};  ///< simulated time (sim_clock); -1 before the first
   TimeNs first_sensor_ = -1;
   std::atomic<std::uint64_t> refused_{0};
   std::atomic<bool> running_{true};

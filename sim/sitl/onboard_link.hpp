@@ -27,8 +27,12 @@ struct LinkReference {
 class OnboardLink {
  public:
   virtual ~OnboardLink() = default;
-  /// The stamps' clock (the monotonic clock: the two processes share it).
+  /// The stamps' clock: the monotonic clock, which the two processes share; or, at a rate
+  /// factor other than 1, simulated time as the last sendClock() set it.
   virtual TimeNs now() = 0;
+  /// Simulated time `stamp` at `rate_factor` simulated seconds per wall second: published for
+  /// an onboard binary on the simulator's clock (clock: sim).
+  virtual void sendClock(TimeNs stamp, double rate_factor) = 0;
   virtual void sendOdometry(TimeNs stamp, const Transform& T_WB, const Vec3& v_W, const Vec3& omega_B) = 0;
   virtual void sendDepth(TimeNs stamp, const DepthImage& depth_m, const CameraConfig& camera) = 0;
   virtual void sendVehicle(TimeNs stamp, bool armed, bool landed) = 0;

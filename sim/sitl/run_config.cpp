@@ -36,6 +36,7 @@ void ExplorationRunConfig::validate() const {
   requireInRange("run_config", "deterministic_rrt_iterations", deterministic_rrt_iterations, 1, 1e6);
   requireInRange("run_config", "dynamics_rate_hz", dynamics_rate_hz, 500.0, 10000.0);
   requireInRange("run_config", "odometry_rate_hz", odometry_rate_hz, 1.0, dynamics_rate_hz);
+  requireInRange("run_config", "rate_factor", rate_factor, 0.01, 100.0);
   requireInRange("run_config", "depth_rate_hz", depth_rate_hz, 0.1, 200.0);
   requireInRange("run_config", "edf_period_s", edf_period_s, 1e-3, 60.0);
   requireInRange("run_config", "volume_period_s", volume_period_s, 1e-3, 60.0);

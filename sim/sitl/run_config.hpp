@@ -51,6 +51,10 @@ struct ExplorationRunConfig {
   /// turns once on the spot before planning again.
   int max_failed_iterations = 8;
   bool realtime = false;             ///< pace simulated time to the wall clock
+  /// Simulated seconds per wall second when paced (realtime, or SITL with the onboard binary),
+  /// [0.01, 100]. Other than 1 with the onboard binary, the simulator publishes its clock and
+  /// the onboard runs on it (clock: sim).
+  double rate_factor = 1.0;
   /// The full mission of a real flight (FlightSupervisor: take-off from the spawn point,
   /// explore, return to the start pose, land) instead of the benchmark's ending (hover at
   /// completion or at the budget). The time budget then bounds the exploration; the return

@@ -71,6 +71,8 @@ class FcEmulator {
   std::string modeName() const;
   std::uint32_t customMode() const { return custom_mode_; }
   std::uint64_t setpointsReceived() const { return setpoints_; }
+  /// When the newest setpoint was received (receive()'s t), -1 before the first.
+  TimeNs lastSetpointTime() const { return last_setpoint_t_; }
   std::uint64_t offboardLosses() const { return losses_; }
   /// The newest STATUSTEXT it sent.
   const std::string& lastText() const { return last_text_; }

@@ -53,6 +53,7 @@ void MavlinkLinkConfig::validate() const {
   positive(heartbeat_period_s, "heartbeat_period_s", 10.0);
   positive(link_timeout_s, "link_timeout_s", 60.0);
   positive(setpoint_rate_hz, "setpoint_rate_hz", 1000.0);
+  positive(odometry_rate_hz, "odometry_rate_hz", 1000.0);
   positive(command_timeout_s, "command_timeout_s", 10.0);
   positive(timesync_period_s, "timesync_period_s", 60.0);
   positive(takeoff_height_m, "takeoff_height_m", 100.0);
@@ -202,7 +203,10 @@ void MavlinkLink::onFrame(const mv::Frame& f, TimeNs t_rx) {
         mode_requested_ = false;
         mode_retry_after_ = t_rx + nanoseconds(kModeRetryS);
       } else if (ack.command == mv::mav_cmd::kComponentArmDisarm) {
+        // Accepted: the next heartbeat (up to a second away) shows it armed; asked again only
+        // if it does not by then.
         arm_requested_ = false;
+        arm_retry_after_ = t_rx + nanoseconds(kModeRetryS);
       }
       pending_.reset();
       break;
@@ -410,7 +414,7 @@ void MavlinkLink::tick(TimeNs t, const FcTarget& target) {
       state_.problem = std::string("asked for ") + our_mode;
     }
   } else if (!state_.armed) {
-    if (config_.arm && target.arm && !arm_requested_ && !arm_denied_) {
+    if (config_.arm && target.arm && !arm_requested_ && !arm_denied_ && t >= arm_retry_after_) {
       arm_requested_ = true;
       command(t, mv::mav_cmd::kComponentArmDisarm, 1.0f, 0.0f, 0.0f, "arming");
       state_.problem = "asked to arm";
@@ -438,6 +442,10 @@ void MavlinkLink::tick(TimeNs t, const FcTarget& target) {
 void MavlinkLink::sendOdometry(TimeNs stamp, const Transform& T_WB, const Vec3& v_W, const Vec3& omega_B) {
   mv::Odometry o;
   std::lock_guard<std::mutex> lk(mutex_);  // the send counters
+  // On a schedule of 1 / odometry_rate_hz: 100 Hz samples at 30 Hz go out 30 times a second.
+  const TimeNs period = nanoseconds(1.0 / config_.odometry_rate_hz);
+  if (next_odometry_ >= 0 && stamp < next_odometry_) return;
+  next_odometry_ = next_odometry_ < 0 || stamp - next_odometry_ > period ? stamp + period : next_odometry_ + period;
   // On the flight controller's clock once TIMESYNC measured the offset.
   const double offset = state_.timesync_valid ? state_.clock_offset_s : 0.0;
   const double t_us = double(stamp) / 1e3 + offset * 1e6;

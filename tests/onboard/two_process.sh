@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# The two binaries over UDP multicast on loopback, as on the drone: voxplore-sim --onboard
-# flies the small room with voxplore-onboard in another process; the onboard takes off,
-# explores, returns and lands, recording its LCM traffic; the recorded log then replays twice
-# to the same map. Its own multicast port (parallel runs do not mix); skips (77) and says why
-# when this machine refuses multicast on loopback.
+# The two binaries as on the drone: voxplore-sim --onboard --fc px4 flies the small room with
+# voxplore-onboard in another process, sensors over UDP multicast on loopback and the flight
+# controller an emulated PX4 on a pseudo-terminal (MAVLink v2 at 921600 baud, paced), which the
+# unmodified onboard binary opens as its serial port. The onboard takes off, explores, returns
+# and lands, recording its LCM traffic; the recorded log then replays twice to the same map.
+# Its own multicast port (parallel runs do not mix); skips (77) and says why when this machine
+# refuses multicast on loopback.
 # usage: two_process.sh <voxplore-sim> <voxplore-onboard> <work dir>
 set -u
 sim=$1; onboard=$2; work=$3
@@ -12,10 +14,11 @@ port=$(( 20000 + ($$ % 20000) ))
 url="udpm://239.255.76.67:$port?ttl=0&recv_buf_size=4194304"
 export VOXPLORE_CACHE_DIR="$work/cache"
 
-"$sim" --scene test_room --write-onboard-config onboard.yaml > /dev/null || { echo "FAIL: writing the onboard config"; exit 1; }
+fc=(--fc px4 --fc-device "$work/fc.pty" --fc-baud 921600)
+"$sim" --scene test_room "${fc[@]}" --write-onboard-config onboard.yaml > /dev/null || { echo "FAIL: writing the onboard config"; exit 1; }
 "$onboard" --config onboard.yaml --lcm-url "$url" --record flight.lcmlog --out onboard_out --quiet > onboard.log 2>&1 &
 onboard_pid=$!
-"$sim" --scene test_room --onboard --lcm-url "$url" --time-budget 200 --no-reconstruction --no-plot --quiet --out sim_out > sim.log 2>&1
+"$sim" --scene test_room --onboard "${fc[@]}" --lcm-url "$url" --time-budget 200 --no-reconstruction --no-plot --quiet --out sim_out > sim.log 2>&1
 sim_rc=$?
 wait $onboard_pid; onboard_rc=$?
 if grep -q "cannot open the LCM provider" sim.log onboard.log; then
@@ -35,6 +38,13 @@ for s in takeoff init-spin explore return land landed; do
   check "grep -q \",$s,\" onboard_out/transitions.csv" "no transition to $s"
 done
 check '[ -s flight.lcmlog ]' "no LCM log recorded"
+# The MAVLink link, both ends: no corrupted frame, no loss, every command answered.
+check 'grep -q "flight controller: .* (0 bad checksums)" sim.log' "the emulated flight controller saw bad frames: $(grep 'flight controller' sim.log)"
+check 'grep -q "\"mavlink\": {\"link_ok\": true" onboard_out/summary.json' "the link was down at the end: $(grep mavlink onboard_out/summary.json)"
+for k in commands_denied commands_unanswered frames_lost bad_checksums; do  # (writes fail until the simulator has made the pty)
+  check "grep -q '\"$k\": 0[,}]' onboard_out/summary.json" "mavlink $k not 0: $(grep mavlink onboard_out/summary.json)"
+done
+check '[ ! -e "$work/fc.pty" ]' "the pseudo-terminal's link was left behind"
 "$onboard" --config onboard.yaml --replay flight.lcmlog --out replay_a > replay_a.log 2>&1 || { echo "FAIL: replay: $(cat replay_a.log)"; fail=1; }
 "$onboard" --config onboard.yaml --replay flight.lcmlog --out replay_b > replay_b.log 2>&1 || { echo "FAIL: replay: $(cat replay_b.log)"; fail=1; }
 a=$(sha256sum replay_a/map.vxm | cut -d' ' -f1); b=$(sha256sum replay_b/map.vxm | cut -d' ' -f1)
@@ -47,5 +57,6 @@ check '[ $term_rc -eq 0 ]' "voxplore-onboard exited $term_rc on SIGTERM ($(cat t
 check '[ -s term_out/map.vxm ] && grep -q "\"final_state\": \"preflight\"" term_out/summary.json' "no outputs after SIGTERM"
 check '[ -z "$(ls term_out/*.tmp 2>/dev/null)" ]' "temporary files left after SIGTERM"
 echo "coverage $coverage; onboard: $(grep -E '"(depth_integrated|plans|control_overruns)"' onboard_out/summary.json | tr -d '\n ')"
+echo "$(grep 'flight controller' sim.log)"
 echo "replay map.vxm sha256 $a (twice); $(cat replay_a.log)"
 exit $fail

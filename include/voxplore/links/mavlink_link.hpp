@@ -43,6 +43,9 @@ struct MavlinkLinkConfig {
   /// before it asks.
   double setpoint_warmup_s = 1.0;
   double setpoint_rate_hz = 30.0;   ///< at most (the control rate sets the pace)
+  /// ODOMETRY sent at most this often on average (PX4's EKF2 fuses external vision at about
+  /// 30 Hz; one ODOMETRY is 244 bytes: at 100 Hz it would not fit a 115200 baud link).
+  double odometry_rate_hz = 30.0;
   bool request_mode = true;         ///< ask for OFFBOARD / GUIDED; false: the pilot switches
   bool arm = true;                  ///< ask to arm once the mode is ours
   double command_timeout_s = 0.5;   ///< a command not acknowledged this long is sent again
@@ -106,7 +109,8 @@ class MavlinkLink {
   /// One control tick at time t: the heartbeat when due, the target (or the hold), the mode and
   /// arming sequence, TIMESYNC.
   void tick(TimeNs t, const FcTarget& target);
-  /// Our odometry (stamped on our clock) as external vision (ODOMETRY, LOCAL_FRD / BODY_FRD).
+  /// Our odometry (stamped on our clock) as external vision (ODOMETRY, LOCAL_FRD / BODY_FRD),
+  /// at most odometry_rate_hz on average: the samples in between are skipped.
   void sendOdometry(TimeNs stamp, const Transform& T_WB, const Vec3& v_W, const Vec3& omega_B);
   /// Asks to disarm (after landing), with the command's retries.
   void requestDisarm();
@@ -157,12 +161,14 @@ class MavlinkLink {
   mutable std::mutex mutex_;  // everything below
   FcState state_;
   TimeNs t0_ = -1;
+  TimeNs next_odometry_ = -1;  ///< the stamp from which the next ODOMETRY goes out
   TimeNs last_heartbeat_rx_ = -1, last_heartbeat_tx_ = -1, last_timesync_tx_ = -1, last_setpoint_tx_ = -1;
   TimeNs stream_since_ = -1;  ///< setpoints streamed without a gap since
   bool was_in_control_ = false;
   bool mode_requested_ = false, arm_requested_ = false, takeoff_requested_ = false, disarm_requested_ = false;
   bool mode_denied_ = false, arm_denied_ = false;
   TimeNs mode_retry_after_ = 0;
+  TimeNs arm_retry_after_ = 0;  ///< an accepted arming waits this long for the heartbeat to show it
   std::optional<PendingCommand> pending_;
   std::vector<PendingCommand> queue_;
   double best_rtt_s_ = 1e9;
