@@ -155,6 +155,13 @@ voxplore_cli_test(cli_unwritable_out fail "cannot create the output folder '/pro
 voxplore_cli_test(cli_bad_config fail "no_such.yaml: cannot open the run config file" ${sim_exe} --config ${cli_out}/no_such.yaml --out ${cli_out}/x)
 voxplore_cli_test(cli_unknown_option fail "The following argument was not expected: --no-such-flag|no-such-flag" ${sim_exe} --no-such-flag)
 voxplore_cli_test(cli_report_without_runs fail "runs is required|runs: " ${sim_exe} report)
+# The SITL options: a rate factor without pacing, out of range; an emulated flight controller
+# without the onboard binary, an unknown autopilot, a baud rate no UART has.
+voxplore_cli_test(cli_rate_factor_needs_pacing fail "--rate-factor paces a run: it needs --realtime, --onboard" ${sim_exe} --rate-factor 0.5 --out ${cli_out}/x)
+voxplore_cli_test(cli_rate_factor_out_of_range fail "rate_factor = 500 is out of range; allowed: \\[0.01, 100\\]" ${sim_exe} --realtime --rate-factor 500 --out ${cli_out}/x)
+voxplore_cli_test(cli_fc_needs_onboard fail "--fc emulates the flight controller of SITL over MAVLink: it needs --onboard" ${sim_exe} --fc px4 --out ${cli_out}/x)
+voxplore_cli_test(cli_fc_unknown fail "--fc: inav not in|inav" ${sim_exe} --fc inav --onboard)
+voxplore_cli_test(cli_fc_bad_baud fail "--fc-baud 12345 is not a standard serial rate" ${sim_exe} --onboard --fc px4 --fc-baud 12345 --lcm-url memq:// --out ${cli_out}/x)
 # A scene box too large to map is refused before anything is allocated, naming the voxel
 # count, the bytes needed and the limit: the machine's memory, or an address-space limit.
 set(huge_scene ${CMAKE_CURRENT_SOURCE_DIR}/data/scenes/huge_box.yaml)

@@ -1,9 +1,11 @@
 // End to end in one process over memq://: voxplore-onboard's runtime (its threads, on the
 // monotonic clock, or on the simulator's at a rate factor) flies the simulated quadrotor of a
-// real-time SITL run through the LCM contract. It takes off, explores the small room, returns
-// and lands; when the sensors' stream dies it holds, then lands; when the onboard binary dies
-// the simulated flight controller holds position. (Between two processes over udpm: tests/onboard/two_process.cmake.)
-// With link: mavlink, the runtime takes the emulated PX4 into OFFBOARD over UDP.
+// real-time SITL run through the LCM contract. Through the emulated ArduCopter on a
+// pseudo-terminal it takes off, explores the small room, returns and lands; with the LCM
+// stand-in for the flight controller, when the sensors' stream dies it holds, then lands, and
+// when the onboard binary dies the stand-in holds position; at half real time it flies on the
+// simulator's clock. When the binary dies over MAVLink, the emulated PX4 leaves OFFBOARD and
+// holds. (Between two processes over udpm and a pseudo-terminal: tests/onboard/two_process.sh.)
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -67,6 +69,26 @@ struct Sitl {
   ~Sitl() { stopDispatch(); }
 };
 
+/// SITL over MAVLink: the emulated flight controller on a pseudo-terminal of the test's own
+/// (paced at `baud`), and the onboard config's link: mavlink opening it.
+std::unique_ptr<FcSitl> emulatedFlightController(Sitl& s, links::Autopilot autopilot, int baud) {
+  static int count = 0;
+  const std::string pty = (std::filesystem::temp_directory_path() /
+                           ("voxplore_fc_" + std::to_string(::getpid()) + "_" + std::to_string(count++))).string();
+  FcSitlConfig fcc;
+  fcc.emulator.personality = autopilot;
+  fcc.baud = baud;
+  auto fc = std::make_unique<FcSitl>(fcc, std::make_unique<PseudoTerminal>(pty), [] { return monotonicNow(); });
+  s.onboard.link = "mavlink";
+  s.onboard.mavlink.transport = "serial";
+  s.onboard.mavlink.serial.device = pty;
+  s.onboard.mavlink.serial.baud = baud;
+  s.onboard.mavlink.link.autopilot = autopilot;
+  s.onboard.mavlink.link.takeoff_height_m = 0.8;
+  s.onboard.validate();
+  return fc;
+}
+
 /// One SITL flight over memq://: the run, its LCM link and the onboard runtime, flown to the
 /// run's end (fly) with the dispatcher running meanwhile.
 struct Flight {
@@ -105,12 +127,27 @@ std::vector<FlightState> statesOf(const std::string& csv) {
 
 }  // namespace
 
-TEST(OnboardSitl, TakesOffExploresTheRoomReturnsAndLands) {
+// The whole flight over MAVLink in one process, through the emulated ArduCopter on a
+// pseudo-terminal at 115200 baud (paced): GUIDED, arming and NAV_TAKEOFF, the exploration of
+// the room, the return and the landing, with every command answered and no frame lost or
+// corrupted. (PX4, between the two binaries: tests/onboard/two_process.sh.)
+TEST(OnboardMavlinkSitl, TakesOffExploresTheRoomReturnsAndLandsThroughTheEmulatedArduCopter) {
   ASSERT_TRUE(Sitl(1).lcm.good());
   Sitl s(200.0);
+  const std::unique_ptr<FcSitl> fc = emulatedFlightController(s, links::Autopilot::kArduPilot, 115200);
   Flight f(s);
+  f.run.setFlightController(fc.get());
   const ExplorationRunResult& r = f.fly();
   OnboardRuntime& rt = f.rt;
+  const links::FcState ls = rt.mavlinkLink()->state();
+  EXPECT_EQ(ls.commands_sent, 3u);  // GUIDED, arm, NAV_TAKEOFF
+  EXPECT_EQ(ls.commands_denied, 0u);
+  EXPECT_EQ(ls.commands_unanswered, 0u);
+  EXPECT_EQ(ls.frames_lost, 0u);
+  EXPECT_EQ(ls.parser.bad_checksums, 0u);
+  EXPECT_EQ(fc->stats().bad_checksums, 0u);
+  EXPECT_EQ(fc->modeName(), "GUIDED");
+  EXPECT_GT(fc->setpointsReceived(), 1000u);
   EXPECT_EQ(r.end_reason, "onboard landed: landed");
   EXPECT_EQ(r.collisions, 0u);
   EXPECT_GE(r.coverage, 0.90);
@@ -262,16 +299,8 @@ TEST(OnboardSitl, AtHalfRealTimeTheOnboardRunsOnTheSimulatorsClock) {
 TEST(OnboardMavlinkSitl, WhenTheOnboardBinaryDiesThePx4EmulatorLeavesOffboardAndHolds) {
   Sitl s(32.0);
   ASSERT_TRUE(s.lcm.good());
-  const std::string pty = (std::filesystem::temp_directory_path() / ("voxplore_fc_" + std::to_string(::getpid()))).string();
-  FcSitlConfig fcc;
-  fcc.baud = 921600;
-  FcSitl fc(fcc, std::make_unique<PseudoTerminal>(pty), [] { return monotonicNow(); });
-  s.onboard.link = "mavlink";
-  s.onboard.mavlink.transport = "serial";
-  s.onboard.mavlink.serial.device = pty;
-  s.onboard.mavlink.serial.baud = 921600;
-  s.onboard.mavlink.link.takeoff_height_m = 0.8;
-  ASSERT_NO_THROW(s.onboard.validate());
+  const std::unique_ptr<FcSitl> fc_owner = emulatedFlightController(s, links::Autopilot::kPx4, 921600);
+  FcSitl& fc = *fc_owner;
   ExplorationRun run(s.scene, s.mesh, s.cfg, s.obs);
   LcmOnboardLink link(s.lcm, false);
   run.setOnboardLink(&link);

@@ -286,6 +286,11 @@ int main(int argc, char** argv) {
                            "--write-onboard-config\n");
       return 2;
     }
+    if (!fc_settings.autopilot.empty() && fc_settings.transport == "serial" &&
+        links::SerialTransport::speedOf(fc_settings.baud) == 0) {
+      std::fprintf(stderr, "error: --fc-baud %d is not a standard serial rate (9600 .. 4000000)\n", fc_settings.baud);
+      return 2;
+    }
     if (onboard && cfg.full_mission) {
       std::fprintf(stderr, "error: --onboard flies the onboard binary's own full mission; --mission full (or mission: "
                            "full) is for runs without it\n");
