@@ -198,7 +198,6 @@ int main(int argc, char** argv) {
     const Result r = run(baud, seconds);
     const double wire_ms = static_cast<double>(frame) * 10.0 / baud * 1e3;
     const double behind_ms = static_cast<double>(frame + odometry) * 10.0 / baud * 1e3;
-    const double budget = baud / 10.0;
     const double med = percentile(r.latency_ms, 0.5);
     std::printf("| %d | %.2f ms | %.2f ms | %.2f ms | %.2f / %.2f ms | %.2f | %.0f | %.1f %% | %.0f | %.1f %% | %llu | %llu | %llu |\n", baud, med,
                 percentile(r.latency_ms, 0.99), percentile(r.latency_ms, 1.0), wire_ms, behind_ms, med / wire_ms,

@@ -468,3 +468,24 @@ TEST(FcSitl, OverUdpTheLinkIsAnsweredAndTakesThePx4IntoOffboard) {
   EXPECT_EQ(fc.stats().busy_in_s, 0.0);  // not paced
   EXPECT_EQ(link.state().commands_denied, 0u);
 }
+
+// A companion writing far faster than the wire carries (the clock held still): what waits for
+// the wire stays bounded, the rest overruns and is counted, as a UART's receive buffer does.
+TEST(FcSitl, BytesWrittenFasterThanTheBaudRateOverrunInsteadOfPilingUp) {
+  namespace fs = std::filesystem;
+  const std::string path = (fs::temp_directory_path() / ("voxplore_fc_overrun_" + std::to_string(::getpid()))).string();
+  voxplore::sim::FcSitlConfig cfg;
+  cfg.baud = 9600;
+  voxplore::sim::FcSitl fc(cfg, std::make_unique<voxplore::sim::PseudoTerminal>(path), [] { return TimeNs(1'000'000'000); });
+  SerialTransport port(SerialSettings{path, 9600, true, 0.5});
+  ASSERT_TRUE(port.isOpen()) << port.lastError();
+  const std::vector<std::uint8_t> junk(1024, 0x55);
+  const std::size_t total = 200 * junk.size();
+  for (int i = 0; i < 200; ++i) ASSERT_TRUE(port.write(junk.data(), junk.size())) << port.lastError();
+  for (int i = 0; i < 3000 && fc.stats().bytes_read < total; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  const voxplore::sim::FcSitl::Stats s = fc.stats();
+  ASSERT_EQ(s.bytes_read, total);
+  EXPECT_GT(s.rx_overruns, 0u);
+  EXPECT_LE(s.bytes_read - s.rx_overruns, 65536u + 4096u);  // at most one read beyond the bound
+  EXPECT_EQ(s.bytes_in, 0u);  // nothing is due: the clock stands still
+}

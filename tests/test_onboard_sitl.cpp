@@ -146,6 +146,7 @@ TEST(OnboardMavlinkSitl, TakesOffExploresTheRoomReturnsAndLandsThroughTheEmulate
   EXPECT_EQ(ls.frames_lost, 0u);
   EXPECT_EQ(ls.parser.bad_checksums, 0u);
   EXPECT_EQ(fc->stats().bad_checksums, 0u);
+  EXPECT_EQ(fc->stats().rx_overruns, 0u);  // 115200 baud carries the link's rates
   EXPECT_EQ(fc->modeName(), "GUIDED");
   EXPECT_GT(fc->setpointsReceived(), 1000u);
   EXPECT_EQ(r.end_reason, "onboard landed: landed");

@@ -401,11 +401,12 @@ int main(int argc, char** argv) {
       const sim::FcSitl::Stats f = fc_sitl->stats();
       const double d = std::max(r.sim_duration_s, 1e-9);
       std::printf("flight controller: %s, %llu setpoints, %llu frames in (%llu bad checksums); bytes in %llu, out %llu; "
-                  "UART busy %.1f %% in, %.1f %% out; %llu offboard losses\n",
+                  "UART busy %.1f %% in, %.1f %% out; %llu bytes overrun; %llu offboard losses\n",
                   fc_sitl->modeName().c_str(), static_cast<unsigned long long>(fc_sitl->setpointsReceived()),
                   static_cast<unsigned long long>(f.frames), static_cast<unsigned long long>(f.bad_checksums),
                   static_cast<unsigned long long>(f.bytes_in), static_cast<unsigned long long>(f.bytes_out),
-                  100.0 * f.busy_in_s / d, 100.0 * f.busy_out_s / d, static_cast<unsigned long long>(fc_sitl->offboardLosses()));
+                  100.0 * f.busy_in_s / d, 100.0 * f.busy_out_s / d, static_cast<unsigned long long>(f.rx_overruns),
+                  static_cast<unsigned long long>(fc_sitl->offboardLosses()));
     }
     sim::writeRunOutputs(r, run.map(), out_dir, cfg.reconstruction ? &run.reconstruction() : nullptr);
     if (!no_plot) plotRun(out_dir);

@@ -130,17 +130,17 @@ void FcSitl::step(TimeNs t, const FcVehicle& vehicle) {
   next_step_ = next_step_ < 0 || t - next_step_ > period ? t + period : next_step_ + period;
   std::vector<std::uint8_t> out = fc_.step(t, vehicle);
   if (out.empty()) return;
-  // The UART sends them one after the other: the chunk is out when its last byte is.
-  const TimeNs start = std::max(t, out_free_);
-  out_free_ = start + static_cast<TimeNs>(out.size()) * byteTime();
-  stats_.busy_out_s += secondsBetween(start, out_free_);
-  // A UART's transmit buffer is finite: beyond 64 kB queued the oldest output is dropped.
+  // A UART's transmit buffer is finite: with 64 kB queued, new output is dropped.
   std::size_t queued = 0;
   for (const Chunk& c : outbound_) queued += c.bytes.size();
   if (queued > 65536) {
     ++stats_.write_failures;
     return;
   }
+  // The UART sends them one after the other: the chunk is out when its last byte is.
+  const TimeNs start = std::max(t, out_free_);
+  out_free_ = start + static_cast<TimeNs>(out.size()) * byteTime();
+  stats_.busy_out_s += secondsBetween(start, out_free_);
   outbound_.push_back(Chunk{out_free_, std::move(out)});
 }
 
@@ -181,6 +181,13 @@ void FcSitl::ioLoop() {
     if (n == 0) continue;
     std::lock_guard<std::mutex> lk(mutex_);
     stats_.bytes_read += n;
+    // Written faster than the wire carries them for long: the receive buffer overruns.
+    std::size_t waiting = 0;
+    for (const Chunk& c : inbound_) waiting += c.bytes.size();
+    if (waiting > 65536) {
+      stats_.rx_overruns += n;
+      continue;
+    }
     const TimeNs now = clock_();
     const TimeNs start = std::max(now, in_free_);
     in_free_ = start + static_cast<TimeNs>(n) * byteTime();

@@ -80,7 +80,8 @@ class FcSitl {
   struct Stats {
     std::uint64_t bytes_read = 0;               ///< read from the port (on the wire or delivered)
     std::uint64_t bytes_in = 0, bytes_out = 0;  ///< delivered to the emulator; written to the port
-    std::uint64_t write_failures = 0;
+    std::uint64_t write_failures = 0;           ///< writes the port refused; output dropped with 64 kB queued
+    std::uint64_t rx_overruns = 0;              ///< bytes dropped: more than 64 kB waiting for the wire
     std::uint64_t frames = 0, bad_checksums = 0;
     double busy_in_s = 0.0, busy_out_s = 0.0;   ///< the UART's time on the wire each way (paced)
   };
