@@ -12,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <cmath>
 #include <string>
@@ -108,7 +109,46 @@ struct Flight {
     sitl.stopDispatch();
     return r;
   }
+  /// Flies, and stops the binary `after_s` of wall time into the exploration (or 35 s after
+  /// the start, whichever first); `before_stop` runs just before. `*stop_s`: the wall time of
+  /// the stop since the start.
+  const ExplorationRunResult& flyStoppingTheBinary(double after_s, double* stop_s,
+                                                   const std::function<void()>& before_stop = {}) {
+    sitl.dispatch();
+    rt.start();
+    const auto t0 = std::chrono::steady_clock::now();
+    *stop_s = -1.0;
+    std::thread killer([&] {
+      while (rt.core().state() != FlightState::kExplore && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(35))
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      std::this_thread::sleep_for(std::chrono::duration<double>(after_s));
+      if (before_stop) before_stop();
+      *stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      rt.stop();
+    });
+    const ExplorationRunResult& r = run.run();
+    killer.join();
+    sitl.stopDispatch();
+    return r;
+  }
 };
+
+/// The vehicle's positions from `from_s` to the end of a run: the first one, the largest
+/// distance from it, and the time of the last.
+struct Hold {
+  Vec3 p_W = Vec3::Constant(NAN);
+  double worst_m = 0.0, last_t_s = 0.0;
+};
+Hold holdFrom(const std::vector<PoseSample>& poses, double from_s) {
+  Hold h;
+  for (const PoseSample& p : poses) {
+    if (p.t_s < from_s) continue;
+    if (!h.p_W.allFinite()) h.p_W = p.p_W;
+    h.worst_m = std::max(h.worst_m, (p.p_W - h.p_W).norm());
+    h.last_t_s = p.t_s;
+  }
+  return h;
+}
 
 std::vector<FlightState> statesOf(const std::string& csv) {
   std::vector<FlightState> v;
@@ -188,41 +228,19 @@ TEST(OnboardSitl, WhenTheSensorsDieItHoldsThenLands) {
 
 TEST(OnboardSitl, WhenTheOnboardBinaryDiesTheFlightControllerHolds) {
   Sitl s(32.0);
-  ExplorationRun run(s.scene, s.mesh, s.cfg, s.obs);
-  LcmOnboardLink link(s.lcm, false);
-  run.setOnboardLink(&link);
-  OnboardRuntime rt(s.onboard, s.lcm, false);
-  s.dispatch();
-  rt.start();
-  const auto t0 = std::chrono::steady_clock::now();
+  Flight f(s);
   double stop_s = -1.0;
-  std::thread killer([&] {
-    // A few seconds into the exploration, the onboard binary goes away.
-    while (rt.core().state() != FlightState::kExplore && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(35))
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    std::this_thread::sleep_for(std::chrono::seconds(5));
-    stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    rt.stop();
-  });
-  const ExplorationRunResult& r = run.run();
-  killer.join();
-  s.stopDispatch();
+  // A few seconds into the exploration, the onboard binary goes away.
+  const ExplorationRunResult& r = f.flyStoppingTheBinary(5.0, &stop_s);
   ASSERT_GT(stop_s, 0.0);
   ASSERT_LT(stop_s, 34.0);
   EXPECT_EQ(r.collisions, 0u);
   // From 1 s after the last reference (the stand-in waits 0.5 s, then holds where it is and
   // settles) to the end of the run: within 10 cm of one point.
-  Vec3 held = Vec3::Constant(NAN);
-  double worst = 0.0, last_t = 0.0;
-  for (const PoseSample& p : r.poses) {
-    if (p.t_s < stop_s + 1.0) continue;
-    if (!held.allFinite()) held = p.p_W;
-    worst = std::max(worst, (p.p_W - held).norm());
-    last_t = p.t_s;
-  }
-  ASSERT_TRUE(held.allFinite());
-  EXPECT_GT(last_t, stop_s + 4.0);
-  EXPECT_LT(worst, 0.10);
+  const Hold h = holdFrom(r.poses, stop_s + 1.0);
+  ASSERT_TRUE(h.p_W.allFinite());
+  EXPECT_GT(h.last_t_s, stop_s + 4.0);
+  EXPECT_LT(h.worst_m, 0.10);
 }
 
 /// The keys of the summary.json the runtime writes (nested as parent.child), without the drop
@@ -302,27 +320,12 @@ TEST(OnboardMavlinkSitl, WhenTheOnboardBinaryDiesThePx4EmulatorLeavesOffboardAnd
   ASSERT_TRUE(s.lcm.good());
   const std::unique_ptr<FcSitl> fc_owner = emulatedFlightController(s, links::Autopilot::kPx4, 921600);
   FcSitl& fc = *fc_owner;
-  ExplorationRun run(s.scene, s.mesh, s.cfg, s.obs);
-  LcmOnboardLink link(s.lcm, false);
-  run.setOnboardLink(&link);
-  run.setFlightController(&fc);
-  OnboardRuntime rt(s.onboard, s.lcm, false);
-  s.dispatch();
-  rt.start();
-  const auto t0 = std::chrono::steady_clock::now();
+  Flight f(s);
+  f.run.setFlightController(&fc);
+  OnboardRuntime& rt = f.rt;
   double stop_s = -1.0;
   std::string mode_before;
-  std::thread killer([&] {
-    while (rt.core().state() != FlightState::kExplore && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(35))
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    std::this_thread::sleep_for(std::chrono::seconds(4));
-    mode_before = fc.modeName();
-    stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    rt.stop();
-  });
-  const ExplorationRunResult& r = run.run();
-  killer.join();
-  s.stopDispatch();
+  const ExplorationRunResult& r = f.flyStoppingTheBinary(4.0, &stop_s, [&] { mode_before = fc.modeName(); });
   ASSERT_GT(stop_s, 0.0);
   ASSERT_LT(stop_s, 34.0);
   EXPECT_EQ(mode_before, "OFFBOARD");
@@ -341,18 +344,11 @@ TEST(OnboardMavlinkSitl, WhenTheOnboardBinaryDiesThePx4EmulatorLeavesOffboardAnd
   EXPECT_EQ(ls.parser.bad_checksums, 0u);
   // From 1 s after the stop (the loss timeout) plus 1 s to settle, to the end: within 10 cm
   // of one point.
-  Vec3 held = Vec3::Constant(NAN);
-  double worst = 0.0, last_t = 0.0;
-  for (const PoseSample& p : r.poses) {
-    if (p.t_s < stop_s + 2.0) continue;
-    if (!held.allFinite()) held = p.p_W;
-    worst = std::max(worst, (p.p_W - held).norm());
-    last_t = p.t_s;
-  }
-  ASSERT_TRUE(held.allFinite());
-  EXPECT_GT(last_t, stop_s + 4.0);
-  EXPECT_LT(worst, 0.10);
-  EXPECT_GT(held.z(), s.scene.box.min_W.z() + 0.5);  // in the air
+  const Hold h = holdFrom(r.poses, stop_s + 2.0);
+  ASSERT_TRUE(h.p_W.allFinite());
+  EXPECT_GT(h.last_t_s, stop_s + 4.0);
+  EXPECT_LT(h.worst_m, 0.10);
+  EXPECT_GT(h.p_W.z(), s.scene.box.min_W.z() + 0.5);  // in the air
 }
 
 // link: mavlink between the runtime and the emulated PX4 over UDP on loopback, in real time:
