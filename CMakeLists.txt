@@ -29,6 +29,7 @@ add_subdirectory(src/control)
 add_subdirectory(src/mission)
 add_subdirectory(src/sysid)
 add_subdirectory(src/links)
+add_subdirectory(src/viz)
 add_subdirectory(msgs)  # the onboard contract (LCM): voxplore-onboard and voxplore-sim --onboard
 add_subdirectory(sim)
 

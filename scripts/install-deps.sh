@@ -6,7 +6,8 @@
 #   scripts/install-deps.sh fuzz    the same plus clang and libFuzzer (scripts/fuzz.sh)
 #
 # The interoperability tests' npm packages (exact versions in their package-lock.json) go into
-# project-local folders: tests/interop/mavlink/node_modules (node-mavlink).
+# project-local folders: tests/interop/mavlink/node_modules (node-mavlink) and
+# tests/interop/foxglove/node_modules (@foxglove/ws-protocol, ws, @mcap/core).
 set -euo pipefail
 
 packages=(
@@ -26,6 +27,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # plots written by the simulator
   python3 python3-matplotlib python3-numpy
+  # watching a run: the Foxglove WebSocket server (header-only), JSON
+  libwebsocketpp-dev libasio-dev nlohmann-json3-dev
   # interoperability tests against independent implementations from the npm registry
   nodejs
 )
@@ -65,7 +68,7 @@ fi
 
 # The npm packages, when their lock file changed since the last install (a copy of it marks it).
 root="$(cd "$(dirname "$0")/.." && pwd)"
-for dir in "$root/tests/interop/mavlink"; do
+for dir in "$root/tests/interop/mavlink" "$root/tests/interop/foxglove"; do
   stamp="$dir/node_modules/.voxplore-installed-lock.json"
   if [ -f "$stamp" ] && cmp -s "$dir/package-lock.json" "$stamp"; then
     echo "install-deps: npm packages of ${dir#$root/} already installed"
