@@ -86,7 +86,7 @@ add_library(voxplore::sim_sitl ALIAS voxplore_sim_sitl)
 target_include_directories(voxplore_sim_sitl PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(voxplore_sim_sitl
   PUBLIC voxplore::core voxplore::recon voxplore::planning voxplore::control voxplore::mission voxplore::sim_world voxplore::sim_eval
-         voxplore::sim_fc
+         voxplore::sim_fc voxplore::viz
   PRIVATE voxplore::sim_sensors voxplore::sim_vehicle yaml-cpp)
 voxplore_set_warnings(voxplore_sim_sitl)
 

@@ -121,6 +121,13 @@ voxplore_add_test(test_exploration_run voxplore::sim_sitl voxplore::sim_world vo
 target_compile_definitions(test_exploration_run PRIVATE VOXPLORE_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes")
 
 if(VOXPLORE_BUILD_E2E_TESTS)
+# The viewer (voxplore::viz) against @foxglove/ws-protocol and @mcap/core (npm; installed into
+# tests/interop/foxglove/node_modules by scripts/install-deps.sh, versions pinned there): a
+# test_room run served live and recorded, a client that never reads, a client sending garbage.
+add_test(NAME viewer_interop_foxglove
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interop/foxglove/sim_viewer_test.sh $<TARGET_FILE:voxplore-sim> ${VOXPLORE_NODE}
+          ${CMAKE_CURRENT_BINARY_DIR}/viewer_interop_work)
+set_tests_properties(viewer_interop_foxglove PROPERTIES LABELS "e2e;interop" TIMEOUT 300)
 # The onboard binary flying the SITL run in real time (over memq:// in one process, and over
 # udpm between the two binaries): one at a time (a lock of their own), beside the other suites.
 # A loaded machine is part of what they test: a simulation that falls behind the wall clock

@@ -98,18 +98,23 @@ TEST(FoxgloveJson, PointCloudPointsDecode) {
   EXPECT_EQ(f[6], 7.25f);
 }
 
-TEST(FoxgloveJson, RawImageRowsAndPixels) {
-  const float px[6] = {0.5f, 1.0f, 1.5f, 2.0f, 0.0f, 9.0f};
+TEST(FoxgloveJson, RawImageRowsAndPixelsInMillimetres) {
+  const float px[6] = {0.5f, 1.0f, 1.2344f, std::nanf(""), 0.0f, 99.0f};
   const json j = json::parse(rawImageJson(0, "camera", 3, 2, px));
   EXPECT_EQ(j["width"], 3);
   EXPECT_EQ(j["height"], 2);
-  EXPECT_EQ(j["encoding"], "32FC1");
-  EXPECT_EQ(j["step"], 12);
+  EXPECT_EQ(j["encoding"], "16UC1");
+  EXPECT_EQ(j["step"], 6);
   const std::string data = decode64(j["data"].get<std::string>());
-  ASSERT_EQ(data.size(), 24u);
-  float back[6];
-  std::memcpy(back, data.data(), 24);
-  EXPECT_EQ(back[5], 9.0f);
+  ASSERT_EQ(data.size(), 12u);
+  std::uint16_t back[6];
+  std::memcpy(back, data.data(), 12);  // little-endian, as this machine
+  EXPECT_EQ(back[0], 500);
+  EXPECT_EQ(back[1], 1000);
+  EXPECT_EQ(back[2], 1234);
+  EXPECT_EQ(back[3], 0) << "NaN: no measurement";
+  EXPECT_EQ(back[4], 0);
+  EXPECT_EQ(back[5], 65535) << "beyond the range of 16 bits";
 }
 
 TEST(FoxgloveJson, SceneUpdateEntitiesAndDeletions) {
@@ -129,6 +134,7 @@ TEST(FoxgloveJson, SceneUpdateEntitiesAndDeletions) {
   EXPECT_EQ(en["timestamp"]["sec"], 1);
   EXPECT_DOUBLE_EQ(en["cubes"][0]["pose"]["position"]["z"].get<double>(), 3.0);
   EXPECT_DOUBLE_EQ(en["cubes"][0]["size"]["x"].get<double>(), 0.1);
+  EXPECT_EQ(en["cubes"][0]["color"]["r"], 1);
   EXPECT_DOUBLE_EQ(en["spheres"][0]["size"]["y"].get<double>(), 0.4);
   EXPECT_EQ(en["lines"][0]["type"], 0);
   EXPECT_EQ(en["lines"][0]["points"].size(), 3u);

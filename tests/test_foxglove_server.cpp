@@ -202,6 +202,7 @@ TEST(FoxgloveServer, AdvertisesSendsSubscribedMessagesAndTime) {
   c.sendJson({{"op", "subscribe"}, {"subscriptions", {{{"id", 42}, {"channelId", a}}}}});
   ASSERT_TRUE(eventually([&] { return server.hasSubscribers(a); }));
   EXPECT_FALSE(server.hasSubscribers(b));
+  EXPECT_EQ(server.subscriptions(), 1u);
   EXPECT_EQ(server.subscriptionsMade(a), 1u);
   server.publish(b, 1, "not subscribed");
   server.publish(a, 123456789012ull, "hello");

@@ -42,6 +42,23 @@ std::vector<json> messagesOf(const test::McapFile& f, const std::string& topic) 
   return out;
 }
 
+std::string decode64(const std::string& s) {
+  static const std::string kA = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  std::uint32_t acc = 0;
+  int bits = 0;
+  for (char c : s) {
+    if (c == '=') break;
+    acc = (acc << 6) | static_cast<std::uint32_t>(kA.find(c));
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<char>((acc >> bits) & 0xFF));
+    }
+  }
+  return out;
+}
+
 std::size_t cubes(const json& update) {
   std::size_t n = 0;
   for (const json& e : update["entities"]) n += e["cubes"].size();
@@ -157,8 +174,17 @@ TEST(LiveView, RatesDepthPlanAndStatus) {
   ASSERT_EQ(d.size(), 5u);
   EXPECT_EQ(d[0]["width"], 4);
   EXPECT_EQ(d[0]["height"], 3);
-  EXPECT_EQ(d[0]["step"], 16);
-  EXPECT_EQ(d[0]["data"].get<std::string>().size(), (4u * 3u * 4u + 2u) / 3u * 4u);
+  EXPECT_EQ(d[0]["step"], 8);
+  EXPECT_EQ(d[0]["encoding"], "16UC1");
+  const std::string px = decode64(d[0]["data"].get<std::string>());
+  ASSERT_EQ(px.size(), 4u * 3u * 2u);
+  // Decimated pixel (u, v) is the image's (2u, 2v): 10 · 2v + 2u metres, in millimetres.
+  for (int v = 0; v < 3; ++v)
+    for (int u = 0; u < 4; ++u) {
+      const std::size_t i = 2 * (static_cast<std::size_t>(v) * 4 + u);
+      const int mm = static_cast<unsigned char>(px[i]) | (static_cast<unsigned char>(px[i + 1]) << 8);
+      EXPECT_EQ(mm, 1000 * (20 * v + 2 * u)) << u << ", " << v;
+    }
   const auto st = messagesOf(f, "/status");
   ASSERT_EQ(st.size(), 2u);
   EXPECT_EQ(st[1]["state"], "explore");

@@ -55,6 +55,7 @@ struct ExplorationRun::Impl {
   std::unique_ptr<MultirotorController> controller;
   std::unique_ptr<AttitudeLoop> attitude_loop;  ///< for a controller that commands attitude and thrust
   std::unique_ptr<ExplorationPlanner> planner;
+  viz::LiveView* view = nullptr;
   Mission mission;
   ExplorationRunResult result;
   /// Voxels the body-sphere step marked free before any sensor saw them: known, not
@@ -428,6 +429,7 @@ struct ExplorationRun::Impl {
         ps.v_W = s.v_W;
         result.poses.push_back(ps);
         if (supervisor) supervisor->onOdometry(t, T_WB_est);
+        if (view) view->onPose(t, T_WB_est, T_BC);
         if (sim_clock) {
           // The stamps are simulated time, and so is the onboard's clock: a simulation that
           // falls behind its pace slows both.
@@ -450,6 +452,7 @@ struct ExplorationRun::Impl {
         result.depth_pixels_out_of_range += depth_noise.lastOutOfRange();
         mapper.integrate(noisy, T_WB_est * T_BC);
         if (link) link->sendDepth(link_t0 + t, noisy, camera.config());
+        if (view) view->onDepth(t, noisy);
         if (supervisor) supervisor->onDepth(t);
         if (cfg.reconstruction && k % recon_every == 0) recon.integrate(noisy, camera, T_WB_est * T_BC);
       }
@@ -460,8 +463,21 @@ struct ExplorationRun::Impl {
         if (supervisor) supervisor->stopIfUnsafe(t, mapper.map());
         else mission.stopIfUnsafe(t, mapper.map(), T_WB_est.translation());
       }
-      if (k % vol_every == 0)
-        result.volume.push_back({static_cast<double>(k) * dt, map.exploredVolume_m3(), observedM3(), result.distance_flown_m});
+      if (k % vol_every == 0) {
+        const double observed_m3 = observedM3();
+        result.volume.push_back({static_cast<double>(k) * dt, map.exploredVolume_m3(), observed_m3, result.distance_flown_m});
+        if (view) {
+          view->onMap(t, map);
+          viz::LiveViewStatus st;
+          st.state = supervisor ? supervisor->stateName() : link ? link->missionState() : mission.phaseName();
+          st.t_s = static_cast<double>(k) * dt;
+          st.explored_m3 = map.exploredVolume_m3();
+          const double r = map.resolution();
+          st.coverage = observable.count > 0 ? observed_m3 / (static_cast<double>(observable.count) * r * r * r) : 0.0;
+          st.real_time_factor = st.t_s / std::max(secondsSince(wall0), 1e-9);
+          view->onStatus(t, st);
+        }
+      }
 
       if (k >= k_end) {
         mission.abort("time budget");
@@ -481,6 +497,7 @@ struct ExplorationRun::Impl {
           thinking = false;
           if (thinking_return) supervisor->onReturnPath(pending_return.ok, pending_return.trajectories, pending_return.error, t);
           else supervisor->onPlan(pending, t);
+          if (view && !thinking_return) view->onPlan(t, pending);
           thinking_return = false;
         }
         const FlightOutput out = supervisor->update(t);
@@ -508,6 +525,7 @@ struct ExplorationRun::Impl {
         if (thinking && k >= think_until_k) {
           thinking = false;
           mission.onPlan(pending, t);
+          if (view) view->onPlan(t, pending);
         }
         cmd = mission.update(t, T_WB_est);
         if (cmd.planning) think(k, *cmd.planning);
@@ -690,6 +708,8 @@ void ExplorationRun::setOnboardLink(OnboardLink* link) {
     throw InvalidArgument("run config: the onboard binary flies its own full mission; mission: full is for runs without it");
   impl_->link = link;
 }
+
+void ExplorationRun::setLiveView(viz::LiveView* view) { impl_->view = view; }
 
 const ExplorationRunResult& ExplorationRun::run(const ProgressCallback& progress) {
   if (!impl_->result.end_reason.empty()) throw InvalidArgument("ExplorationRun::run() may be called only once");

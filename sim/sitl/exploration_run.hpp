@@ -29,6 +29,7 @@
 #include "voxplore/control/controller.hpp"
 #include "voxplore/core/occupancy_map.hpp"
 #include "voxplore/recon/reconstruction_tsdf.hpp"
+#include "voxplore/viz/live_view.hpp"
 
 namespace voxplore::sim {
 
@@ -101,6 +102,10 @@ class ExplorationRun {
   /// outlive run()) flies the vehicle instead of the LCM references, and the vehicle's state
   /// goes to the onboard binary through it, not over LCM. Call before run().
   void setFlightController(FcSitl* fc);
+  /// Shows the run as it flies (a live server, a recording): the estimated pose, the depth
+  /// frames, the map, the plans and the status go to `view` (which must outlive run()). It
+  /// only reads: a run with a view flies exactly as one without. Call before run().
+  void setLiveView(viz::LiveView* view);
   const ExplorationRunResult& run(const ProgressCallback& progress = {});
   const ExplorationRunResult& result() const;
   const voxplore::OccupancyMap& map() const;

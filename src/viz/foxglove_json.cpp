@@ -96,7 +96,9 @@ void vec3(std::string& o, double x, double y, double z) {
   appendNumber(o, z);
   o.push_back('}');
 }
-void vec3(std::string& o, const Vec3& v) { vec3(o, v.x(), v.y(), v.z()); }
+/// Positions to the micrometre: a voxel centre's 1.2500000000000002 is written 1.25.
+double micro(double v) { return std::round(v * 1e6) / 1e6; }
+void vec3(std::string& o, const Vec3& v) { vec3(o, micro(v.x()), micro(v.y()), micro(v.z())); }
 void quat(std::string& o, const Eigen::Quaterniond& q) {
   o += "{\"x\":";
   appendNumber(o, q.x());
@@ -113,15 +115,17 @@ void identityPoseAt(std::string& o, const Vec3& p) {
   vec3(o, p);
   o += ",\"orientation\":{\"x\":0,\"y\":0,\"z\":0,\"w\":1}}";
 }
+/// Colour channels to 1/1000 (a float's 0.10000000149011612 is written 0.1).
+double milli(float v) { return std::round(static_cast<double>(v) * 1e3) / 1e3; }
 void color(std::string& o, const Rgba& c) {
   o += "{\"r\":";
-  appendNumber(o, c.r);
+  appendNumber(o, milli(c.r));
   o += ",\"g\":";
-  appendNumber(o, c.g);
+  appendNumber(o, milli(c.g));
   o += ",\"b\":";
-  appendNumber(o, c.b);
+  appendNumber(o, milli(c.b));
   o += ",\"a\":";
-  appendNumber(o, c.a);
+  appendNumber(o, milli(c.a));
   o.push_back('}');
 }
 
@@ -173,13 +177,22 @@ std::string pointCloudJson(TimeNs t, const std::string& frame_id, const std::vec
 
 std::string rawImageJson(TimeNs t, const std::string& frame_id, int width, int height, const float* data) {
   const std::size_t n = static_cast<std::size_t>(std::max(0, width)) * static_cast<std::size_t>(std::max(0, height));
+  // 16UC1 millimetres, little-endian: 0 for no return, NaN or below 0.5 mm; 65535 beyond 65.5 m.
+  std::vector<unsigned char> mm(2 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float d = data[i];
+    const double v = std::isfinite(d) && d > 0.0f ? std::min(65535.0, std::round(static_cast<double>(d) * 1000.0)) : 0.0;
+    const auto u = static_cast<std::uint16_t>(v);
+    mm[2 * i] = static_cast<unsigned char>(u & 0xFF);
+    mm[2 * i + 1] = static_cast<unsigned char>(u >> 8);
+  }
   std::string o = "{\"timestamp\":";
   time(o, t);
   o += ",\"frame_id\":";
   appendString(o, frame_id);
   o += ",\"width\":" + std::to_string(width) + ",\"height\":" + std::to_string(height);
-  o += ",\"encoding\":\"32FC1\",\"step\":" + std::to_string(4 * width) + ",\"data\":\"";
-  o += base64(data, n * sizeof(float));
+  o += ",\"encoding\":\"16UC1\",\"step\":" + std::to_string(2 * width) + ",\"data\":\"";
+  o += base64(mm.data(), mm.size());
   o += "\"}";
   return o;
 }

@@ -40,6 +40,17 @@ void checkRange(const char* field, std::size_t v, std::size_t lo, std::size_t hi
 
 }  // namespace
 
+std::uint16_t parsePort(const std::string& text, const std::string& what) {
+  std::uint32_t v = 0;
+  if (text.empty() || text.size() > 5) throw InvalidArgument(what + ": '" + text + "' is not a port in [0, 65535]");
+  for (const char c : text) {
+    if (c < '0' || c > '9') throw InvalidArgument(what + ": '" + text + "' is not a port in [0, 65535]");
+    v = v * 10 + static_cast<std::uint32_t>(c - '0');
+  }
+  if (v > 65535) throw InvalidArgument(what + ": '" + text + "' is not a port in [0, 65535]");
+  return static_cast<std::uint16_t>(v);
+}
+
 void FoxgloveServerOptions::validate() const {
   checkRange("max_clients", max_clients, 1, 1024);
   checkRange("client_message_bytes", client_message_bytes, 1024, std::size_t{16} << 20);
@@ -352,6 +363,13 @@ std::uint32_t FoxgloveServer::addChannel(const FoxgloveChannel& channel) {
 bool FoxgloveServer::hasSubscribers(std::uint32_t channel) const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   return channel >= 1 && channel <= impl_->channels.size() && impl_->channels[channel - 1].subscribers > 0;
+}
+
+std::size_t FoxgloveServer::subscriptions() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::size_t n = 0;
+  for (const Impl::Channel& c : impl_->channels) n += c.subscribers;
+  return n;
 }
 
 std::uint64_t FoxgloveServer::subscriptionsMade(std::uint32_t channel) const {

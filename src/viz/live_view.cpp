@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <unordered_map>
 
 #include "voxplore/core/error.hpp"
@@ -344,5 +345,80 @@ std::vector<LiveViewChannelStats> LiveView::stats() const {
 }
 
 const std::string& LiveView::recorderError() const { return impl_->recorder_error; }
+
+}  // namespace voxplore::viz
+
+namespace voxplore::viz {
+
+std::string viewerStatsJson(const LiveView& view, const FoxgloveServer* server, const McapWriter* recorder,
+                            double duration_s) {
+  const double d = std::max(duration_s, 1e-9);
+  const std::vector<LiveViewChannelStats> built = view.stats();
+  FoxgloveServerStats ss;
+  if (server) ss = server->stats();
+  std::string o = "{\n  \"duration_s\": ";
+  appendNumber(o, duration_s);
+  o += ",\n  \"channels\": [";
+  for (std::size_t i = 0; i < built.size(); ++i) {
+    const LiveViewChannelStats& c = built[i];
+    o += i ? ",\n    " : "\n    ";
+    o += "{\"topic\": ";
+    appendString(o, c.topic);
+    o += ", \"messages\": " + std::to_string(c.messages) + ", \"bytes\": " + std::to_string(c.bytes) + ", \"bytes_per_s\": ";
+    appendNumber(o, std::round(static_cast<double>(c.bytes) / d));
+    if (server && i < ss.channels.size()) {
+      o += ", \"sent\": " + std::to_string(ss.channels[i].sent) + ", \"sent_bytes\": " + std::to_string(ss.channels[i].sent_bytes) +
+           ", \"dropped\": " + std::to_string(ss.channels[i].dropped);
+    }
+    o += "}";
+  }
+  o += "\n  ]";
+  if (server) {
+    o += ",\n  \"server\": {\"port\": " + std::to_string(server->port()) +
+         ", \"clients_accepted\": " + std::to_string(ss.clients_accepted) +
+         ", \"clients_refused\": " + std::to_string(ss.clients_refused) +
+         ", \"clients_disconnected_for_input\": " + std::to_string(ss.clients_disconnected_for_input) +
+         ", \"time_messages\": " + std::to_string(ss.time_messages) + "}";
+  }
+  if (recorder) {
+    o += ",\n  \"recording\": {\"path\": ";
+    appendString(o, recorder->path());
+    o += ", \"messages\": " + std::to_string(recorder->stats().messages) + ", \"chunks\": " +
+         std::to_string(recorder->stats().chunks) + ", \"bytes\": " + std::to_string(recorder->stats().bytes) + ", \"error\": ";
+    appendString(o, view.recorderError());
+    o += "}";
+  }
+  o += "\n}\n";
+  return o;
+}
+
+std::string viewerStatsLine(const LiveView& view, const FoxgloveServer* server, const McapWriter* recorder,
+                            double duration_s) {
+  std::uint64_t messages = 0, bytes = 0;
+  for (const LiveViewChannelStats& c : view.stats()) {
+    messages += c.messages;
+    bytes += c.bytes;
+  }
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "%llu messages, %.1f MB (%.0f kB/s)", static_cast<unsigned long long>(messages), bytes / 1e6,
+                bytes / 1e3 / std::max(duration_s, 1e-9));
+  std::string line = buf;
+  if (server) {
+    const FoxgloveServerStats ss = server->stats();
+    std::uint64_t sent = 0, dropped = 0;
+    for (const FoxgloveChannelStats& c : ss.channels) {
+      sent += c.sent;
+      dropped += c.dropped;
+    }
+    line += "; served " + std::to_string(sent) + " to " + std::to_string(ss.clients_accepted) + " client(s), " +
+            std::to_string(dropped) + " dropped";
+  }
+  if (recorder) {
+    std::snprintf(buf, sizeof buf, "; recorded %.1f MB to %s", recorder->stats().bytes / 1e6, recorder->path().c_str());
+    line += buf;
+    if (!view.recorderError().empty()) line += " (stopped: " + view.recorderError() + ")";
+  }
+  return line;
+}
 
 }  // namespace voxplore::viz

@@ -3,7 +3,8 @@
 // what both the live server and the MCAP recordings carry. Binary fields (a point cloud's
 // points, an image's pixels) are base64 text, as the JSON encoding of these schemas asks.
 // Times are {sec, nsec}; colours are r, g, b, a in [0, 1]. A non-finite number is written as
-// 0 (JSON has no NaN), so a bad pose never makes a message unreadable.
+// 0 (JSON has no NaN), so a bad pose never makes a message unreadable. Positions are written
+// to the micrometre and colours to 1/1000, which keeps the map's messages short.
 #pragma once
 
 #include <cstdint>
@@ -45,7 +46,8 @@ struct CloudPoint {
 std::string pointCloudJson(TimeNs t, const std::string& frame_id, const std::vector<CloudPoint>& points,
                            const std::string& value_field);
 
-/// foxglove.RawImage "32FC1" of a row-major float image (metres).
+/// foxglove.RawImage "16UC1" (millimetres, the usual depth encoding; 0 = no measurement) of a
+/// row-major float image in metres: half the bytes of 32FC1, 1 mm steps.
 std::string rawImageJson(TimeNs t, const std::string& frame_id, int width, int height, const float* data);
 
 /// The primitives of a foxglove.SceneEntity this project draws.

@@ -61,6 +61,9 @@ struct FoxgloveServerStats {
   std::vector<FoxgloveChannelStats> channels;  ///< by channel id
 };
 
+/// A port given as text: a whole number in [0, 65535]; InvalidArgument naming `what` else.
+std::uint16_t parsePort(const std::string& text, const std::string& what);
+
 class FoxgloveServer {
  public:
   /// Validates the options and listens. Throws InvalidArgument for bad options, Error naming
@@ -85,6 +88,8 @@ class FoxgloveServer {
   void broadcastTime(std::uint64_t t_ns);
   /// True when someone subscribes to `channel` (so that its message need not be built).
   bool hasSubscribers(std::uint32_t channel) const;
+  /// Subscriptions now, over every channel and client.
+  std::size_t subscriptions() const;
   /// How many subscriptions to `channel` were ever made: a publisher of incremental state
   /// (changed map blocks) sends its whole state again when this grows.
   std::uint64_t subscriptionsMade(std::uint32_t channel) const;

@@ -16,7 +16,7 @@
 //                                              gain per second, the chosen one larger
 //   /path            foxglove.SceneUpdate      the chosen path (line strip)
 //   /trajectory      foxglove.SceneUpdate      the trajectories to fly, sampled every 0.1 s
-//   /depth           foxglove.RawImage         32FC1 metres, decimated
+//   /depth           foxglove.RawImage         16UC1 millimetres, decimated
 //   /status          voxplore.Status           mission state, explored m³, coverage, RTF
 // plus the server's time messages (simulated time in the simulator).
 //
@@ -47,12 +47,12 @@ struct LiveViewConfig {
   double tf_hz = 20.0;
   double map_hz = 1.0;
   double frontiers_hz = 1.0;
-  double depth_hz = 5.0;
+  double depth_hz = 2.0;
   double status_hz = 2.0;
   double time_hz = 20.0;
   bool plan = true;  ///< /goals, /path and /trajectory on every plan
   /// Every n-th pixel of every n-th row of the depth image; [1, 64].
-  int depth_decimation = 2;
+  int depth_decimation = 4;
   /// Frontier points at most (a deterministic stride beyond); [1, 10⁷].
   std::size_t max_frontier_points = 200000;
   FrontierScorerConfig scorer;  ///< the lattice's settings for /map/frontiers
@@ -103,5 +103,14 @@ class LiveView {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The viewer's figures (viewer.json): per channel the messages and payload bytes built and
+/// their mean rate over `duration_s`; with a server, what it sent and dropped per channel and
+/// its clients; with a recording, its path, messages, chunks and size.
+std::string viewerStatsJson(const LiveView& view, const FoxgloveServer* server, const McapWriter* recorder,
+                            double duration_s);
+/// One line of the same for the console.
+std::string viewerStatsLine(const LiveView& view, const FoxgloveServer* server, const McapWriter* recorder,
+                            double duration_s);
 
 }  // namespace voxplore::viz
