@@ -3,6 +3,7 @@
 //
 //   voxplore-onboard --config onboard.yaml [--out DIR] [--lcm-url URL] [--record LOG]
 //   voxplore-onboard --config onboard.yaml --replay LOG [--out DIR]
+//   ... [--serve [PORT]] [--bind ADDR] [--record-mcap FILE] [--view-rate NAME=HZ]  (docs/viewer.md)
 //
 // Exit status: 0 after the mission ended (landed or aborted) or on SIGINT / SIGTERM, with the
 // outputs written; 2 for a bad command line or config (the message names the key); 1 when
@@ -17,6 +18,7 @@
 
 #include "onboard_config.hpp"
 #include "onboard_runtime.hpp"
+#include "viewer_cli.hpp"
 #include "voxplore/core/error.hpp"
 
 using namespace voxplore;
@@ -39,6 +41,8 @@ int main(int argc, char** argv) {
   app.add_option("--replay", replay, "re-run mapping and planning on a recorded log, without a vehicle");
   app.add_option("--duration", duration_s, "stop after this many seconds (0: when the mission ends)")->check(CLI::Range(0.0, 1e6));
   app.add_flag("--quiet", quiet, "no status line");
+  apps::ViewerArgs viewer_args;
+  apps::addViewerOptions(app, viewer_args, "--record-mcap", false);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -53,9 +57,18 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "voxplore-onboard: %s\n", e.what());
     return 2;
   }
+  std::unique_ptr<apps::Viewer> viewer;
+  try {
+    viewer = apps::openViewer(viewer_args, "voxplore-onboard", "");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "voxplore-onboard: %s\n", e.what());
+    return 2;
+  }
   if (!replay.empty()) {
     try {
-      const ReplayResult r = replayLog(cfg, replay, out_dir);
+      if (viewer) viewer->waitForSubscriber(viewer_args.serve_wait_s);
+      const ReplayResult r = replayLog(cfg, replay, out_dir, viewer ? viewer->view.get() : nullptr);
+      if (viewer) std::printf("viewer: %s\n", viewer->finish(out_dir, r.log_duration_s).c_str());
       std::printf("replayed %llu events (%llu fed) covering %.1f s in %.2f s; outputs in %s\n",
                   static_cast<unsigned long long>(r.events), static_cast<unsigned long long>(r.fed), r.log_duration_s,
                   r.wall_s, out_dir.c_str());
@@ -79,6 +92,10 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::fprintf(stderr, "voxplore-onboard: %s\n", e.what());
     return 1;
+  }
+  if (viewer) {
+    rt->core().setLiveView(viewer->view.get());
+    viewer->waitForSubscriber(viewer_args.serve_wait_s);
   }
   rt->start();
   const auto t0 = std::chrono::steady_clock::now();
@@ -105,6 +122,9 @@ int main(int argc, char** argv) {
   rt->stop();
   try {
     rt->writeOutputs(out_dir);
+    if (viewer)
+      std::printf("viewer: %s\n",
+                  viewer->finish(out_dir, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()).c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "voxplore-onboard: %s\n", e.what());
     return 1;

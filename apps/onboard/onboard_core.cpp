@@ -207,6 +207,11 @@ std::size_t OnboardCore::mapStep(TimeNs t) {
         }
         newest_integrated_ = std::max(newest_integrated_, p.frame.stamp_ns);
         integrated = true;
+        if (view_) {
+          std::lock_guard<std::mutex> v(view_mutex_);
+          view_->onDepth(p.frame.stamp_ns, p.frame.depth_m);
+          view_->onMap(p.frame.stamp_ns, mapper_.map());
+        }
       } catch (const std::exception& e) {
         failure = e.what();
       }
@@ -300,6 +305,10 @@ FlightOutput OnboardCore::controlStep(TimeNs t) {
     ++counters_.control_ticks;
   }
   for (const auto& [stamp, T] : odo) supervisor_.onOdometry(stamp, T);
+  if (view_ && !odo.empty()) {
+    std::lock_guard<std::mutex> v(view_mutex_);
+    view_->onPose(odo.back().first, odo.back().second, camera_.T_BC());
+  }
   for (const TimeNs stamp : depth) supervisor_.onDepth(stamp);
   if (vehicle) supervisor_.onVehicle(vehicle->first, vehicle->second);
   for (const vm::operator_command_t& c : commands) {
@@ -348,7 +357,12 @@ FlightOutput OnboardCore::controlStep(TimeNs t) {
     ps.exploration_complete = a.plan.status == PlanResult::Status::kExplorationComplete;
     ps.reason = a.plan.reason;
     publish_(msgs::kPlannerChannel, encode(ps));
-    if (supervisor_.onPlan(a.plan, t) && ps.success) pending_plan_frame_t_ = a.newest_frame_t;
+    const bool taken = supervisor_.onPlan(a.plan, t);
+    if (taken && ps.success) pending_plan_frame_t_ = a.newest_frame_t;
+    if (taken && view_) {
+      std::lock_guard<std::mutex> v(view_mutex_);
+      view_->onPlan(t, a.plan);
+    }
   }
   // 3. The watchdog: a thread with work and no progress for watchdog_s is stuck.
   {
@@ -464,6 +478,15 @@ void OnboardCore::publishStatus(TimeNs t) {
   }
   publish_(msgs::kMapChannel, encode(m));
   ++seq_status_;
+  if (view_) {
+    viz::LiveViewStatus v;
+    v.state = s.state_name;
+    v.reason = s.reason;
+    v.t_s = s.mission_elapsed_s;
+    v.explored_m3 = m.explored_m3;
+    std::lock_guard<std::mutex> lk(view_mutex_);
+    view_->onStatus(t, v);
+  }
 }
 
 // ---- reports ----------------------------------------------------------------------------

@@ -31,6 +31,7 @@
 #include "voxplore/mission/flight_supervisor.hpp"
 #include "voxplore/planning/return_path.hpp"
 #include "voxplore/recon/reconstruction_tsdf.hpp"
+#include "voxplore/viz/live_view.hpp"
 
 namespace voxplore::onboard {
 
@@ -63,6 +64,12 @@ class OnboardCore {
   ~OnboardCore();
   OnboardCore(const OnboardCore&) = delete;
   OnboardCore& operator=(const OnboardCore&) = delete;
+
+  /// Shows the flight (a live server, a recording): the newest pose and the mission's status
+  /// from the control thread, each integrated depth frame and the map from the mapping
+  /// thread (under the map's lock, at the view's rates), the plans as the mission takes them.
+  /// `view` must outlive the core's threads; call before they start. Null: none.
+  void setLiveView(viz::LiveView* view) { view_ = view; }
 
   /// Bytes received on `channel` at t_rx (channels the binary does not read are ignored).
   void onMessage(const std::string& channel, const void* data, int size, TimeNs t_rx);
@@ -163,6 +170,11 @@ class OnboardCore {
   std::int64_t summary_frontiers_ = 0;  ///< newest frame in the snapshot of the plan being flown next
   bool mapping_stuck_ = false, planning_stuck_ = false;
   std::atomic<bool> arm_wanted_{false};
+
+  // The viewer (view_mutex_: its calls come from the mapping and the control threads; taken
+  // after map_mutex_, never before it).
+  viz::LiveView* view_ = nullptr;
+  std::mutex view_mutex_;
 };
 
 }  // namespace voxplore::onboard

@@ -238,11 +238,13 @@ void OnboardRuntime::stop() {
   if (mavlink_) toFlightController(b);
 }
 
-ReplayResult replayLog(const OnboardConfig& config, const std::string& log_path, const std::string& out_dir) {
+ReplayResult replayLog(const OnboardConfig& config, const std::string& log_path, const std::string& out_dir,
+                       viz::LiveView* view) {
   lcm::LogFile log(log_path, "r");
   if (!log.good()) throw Error("cannot read the LCM log " + log_path);
   TimeNs t = 0;
   OnboardCore core(config, [](const char*, const std::vector<std::uint8_t>&) {}, [&t] { return t; });
+  core.setLiveView(view);
   ReplayResult res;
   const auto wall0 = std::chrono::steady_clock::now();
   const TimeNs period = nanoseconds(1.0 / config.control_rate_hz);

@@ -87,7 +87,9 @@ struct ReplayResult {
 /// (at their receive times), the control tick runs every 1 / control_rate_hz of log time, and
 /// every planning request is answered before the next tick. Nothing is flown: the recorded
 /// odometry is the motion. Writes the outputs (OnboardCore::writeOutputs) to out_dir. Throws
-/// Error for a log that cannot be read.
-ReplayResult replayLog(const OnboardConfig& config, const std::string& log_path, const std::string& out_dir);
+/// Error for a log that cannot be read. With `view`, the replay is shown or recorded as the
+/// flight would have been (on the log's clock).
+ReplayResult replayLog(const OnboardConfig& config, const std::string& log_path, const std::string& out_dir,
+                       viz::LiveView* view = nullptr);
 
 }  // namespace voxplore::onboard

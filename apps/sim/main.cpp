@@ -24,9 +24,7 @@
 #include "voxplore/planning/builtin_planners.hpp"
 #include "voxplore/planning/planners/splat_planner.hpp"
 #include "voxplore/sysid/attitude_sysid.hpp"
-#include "voxplore/viz/foxglove_server.hpp"
-#include "voxplore/viz/live_view.hpp"
-#include "voxplore/viz/mcap_writer.hpp"
+#include "viewer_cli.hpp"
 
 using namespace voxplore;
 namespace fs = std::filesystem;
@@ -165,22 +163,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 65535))
       ->capture_default_str();
   // Watching a run (docs/viewer.md).
-  std::string serve_arg, bind_address = "127.0.0.1", record_arg;
-  std::vector<std::string> view_rates;
-  app.add_option("--serve", serve_arg,
-                 "serve the run live to Foxglove or Lichtblick (Foxglove WebSocket protocol) on this port (default "
-                 "8765; 0: any free port, printed)")
-      ->expected(0, 1);
-  app.add_option("--bind", bind_address, "with --serve: the address to listen on")->capture_default_str();
-  double serve_wait_s = 0.0;
-  app.add_option("--serve-wait", serve_wait_s,
-                 "with --serve: before flying, wait up to this many seconds for a viewer to subscribe")
-      ->check(CLI::Range(0.0, 3600.0));
-  app.add_option("--record", record_arg, "record the viewer's channels to this MCAP file (default: <out>/run.mcap)")
-      ->expected(0, 1);
-  app.add_option("--view-rate", view_rates,
-                 "with --serve or --record: NAME=HZ of a channel (tf, map, frontiers, depth, status, time; 0: off), or "
-                 "depth_decimation=N; repeatable");
+  apps::ViewerArgs viewer_args;
+  apps::addViewerOptions(app, viewer_args, "--record", true);
   std::string sysid_flight_log;
   app.add_option("--sysid-flight", sysid_flight_log,
                  "fly the attitude-identification pattern (free space, 60 s of random roll and pitch steps through the "
@@ -376,42 +360,11 @@ int main(int argc, char** argv) {
     }
     sim::ExplorationRun run(scene, mesh, cfg, obs, cfg.reconstruction ? &gt : nullptr);
     // The viewer: a live server and/or a recording of the same channels.
-    std::unique_ptr<viz::FoxgloveServer> server;
-    std::unique_ptr<viz::McapWriter> recorder;
-    std::unique_ptr<viz::LiveView> view;
-    const bool serve = app.count("--serve") > 0, record = app.count("--record") > 0;
-    if (serve || record || !view_rates.empty()) {
-      if (!serve && !record) throw InvalidArgument("--view-rate sets the viewer's rates: it needs --serve or --record");
-      viz::LiveViewConfig vc;
-      for (const std::string& kv : view_rates) {
-        const std::size_t eq = kv.find('=');
-        if (eq == std::string::npos) throw InvalidArgument("--view-rate '" + kv + "': expected NAME=VALUE");
-        vc.set(kv.substr(0, eq), kv.substr(eq + 1));
-      }
-      if (serve) {
-        viz::FoxgloveServerOptions so;
-        so.name = "voxplore-sim " + scene.name;
-        so.bind_address = bind_address;
-        so.port = static_cast<std::uint16_t>(viz::parsePort(serve_arg.empty() ? "8765" : serve_arg, "--serve"));
-        server = std::make_unique<viz::FoxgloveServer>(so);
-        std::printf("viewer: ws://%s:%u (Foxglove WebSocket; docs/viewer.md)\n", bind_address.c_str(), server->port());
-      }
-      if (record) {
-        const std::string path = record_arg.empty() ? (fs::path(out_dir) / "run.mcap").string() : record_arg;
-        if (fs::path(path).has_parent_path()) fs::create_directories(fs::path(path).parent_path());
-        recorder = std::make_unique<viz::McapWriter>(path);
-        std::printf("recording the viewer's channels to %s\n", path.c_str());
-      }
-      view = std::make_unique<viz::LiveView>(vc, server.get(), recorder.get());
-      run.setLiveView(view.get());
-      std::fflush(stdout);
-      if (server && serve_wait_s > 0.0) {
-        const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(serve_wait_s);
-        while (server->subscriptions() == 0 && std::chrono::steady_clock::now() < until)
-          std::this_thread::sleep_for(std::chrono::milliseconds(20));
-        std::printf("viewer: %s\n", server->subscriptions() > 0 ? "subscribed, flying" : "no viewer yet, flying");
-        std::fflush(stdout);
-      }
+    const std::unique_ptr<apps::Viewer> viewer =
+        apps::openViewer(viewer_args, "voxplore-sim " + scene.name, (fs::path(out_dir) / "run.mcap").string());
+    if (viewer) {
+      run.setLiveView(viewer->view.get());
+      viewer->waitForSubscriber(viewer_args.serve_wait_s);
     }
     std::unique_ptr<lcm::LCM> lcm;
     std::unique_ptr<sim::LcmOnboardLink> link;
@@ -483,12 +436,7 @@ int main(int argc, char** argv) {
     }
     sim::writeRunOutputs(r, run.map(), out_dir, cfg.reconstruction ? &run.reconstruction() : nullptr);
     if (!no_plot) plotRun(out_dir);
-    if (view) {
-      if (recorder) recorder->close();
-      const std::string vj = viz::viewerStatsJson(*view, server.get(), recorder.get(), r.sim_duration_s);
-      writeFileAtomically((fs::path(out_dir) / "viewer.json").string(), vj);
-      std::printf("viewer: %s\n", viz::viewerStatsLine(*view, server.get(), recorder.get(), r.sim_duration_s).c_str());
-    }
+    if (viewer) std::printf("viewer: %s\n", viewer->finish(out_dir, r.sim_duration_s).c_str());
 
     std::printf("%s", sim::summaryJson(r).c_str());
     if (r.deterministic)

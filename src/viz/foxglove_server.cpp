@@ -12,8 +12,10 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <pthread.h>
 #include <set>
 #include <thread>
+#include <time.h>
 
 #include "voxplore/core/error.hpp"
 
@@ -433,6 +435,10 @@ void FoxgloveServer::broadcastTime(std::uint64_t t_ns) {
 FoxgloveServerStats FoxgloveServer::stats() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   FoxgloveServerStats s = impl_->counters;
+  clockid_t cid;
+  timespec ts{};
+  if (!impl_->io_done && pthread_getcpuclockid(impl_->io_thread.native_handle(), &cid) == 0 && clock_gettime(cid, &ts) == 0)
+    s.io_thread_cpu_s = static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
   for (const Impl::Channel& c : impl_->channels) s.channels.push_back(c.stats);
   return s;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <chrono>
 #include <cstdio>
 #include <unordered_map>
 
@@ -95,6 +96,7 @@ struct LiveView::Impl {
   std::uint64_t map_version = 0;
   bool map_sent_once = false;
   std::uint64_t occupied_subscriptions = 0;
+  double busy_s = 0.0;
 
   Impl(const LiveViewConfig& c, FoxgloveServer* s, McapWriter* r) : cfg(c), server(s), recorder(r), scorer(c.scorer) {
     struct Def {
@@ -241,6 +243,18 @@ struct LiveView::Impl {
   }
 };
 
+namespace {
+
+/// Adds the wall time of its scope to `*total`.
+struct BusyTimer {
+  explicit BusyTimer(double* total) : total_(total), t0_(std::chrono::steady_clock::now()) {}
+  ~BusyTimer() { *total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  double* total_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+}  // namespace
+
 LiveView::LiveView(const LiveViewConfig& config, FoxgloveServer* server, McapWriter* recorder) {
   config.validate();
   impl_ = std::make_unique<Impl>(config, server, recorder);
@@ -250,6 +264,7 @@ LiveView::~LiveView() = default;
 
 void LiveView::onPose(TimeNs t, const Transform& T_WB, const Transform& T_BC) {
   Impl& m = *impl_;
+  const BusyTimer busy(&m.busy_s);
   m.time(t);
   if (!Impl::due(t, &m.next_tf, m.cfg.tf_hz) || !m.wanted(Impl::kTf)) return;
   m.send(Impl::kTf, t, frameTransformsJson(t, {{"world", "body", T_WB}, {"body", "camera", T_BC}}));
@@ -257,6 +272,7 @@ void LiveView::onPose(TimeNs t, const Transform& T_WB, const Transform& T_BC) {
 
 void LiveView::onDepth(TimeNs t, const DepthImage& depth) {
   Impl& m = *impl_;
+  const BusyTimer busy(&m.busy_s);
   if (!Impl::due(t, &m.next_depth, m.cfg.depth_hz) || !m.wanted(Impl::kDepth)) return;
   const int d = m.cfg.depth_decimation;
   const int w = (depth.width() + d - 1) / d, h = (depth.height() + d - 1) / d;
@@ -270,6 +286,7 @@ void LiveView::onDepth(TimeNs t, const DepthImage& depth) {
 
 void LiveView::onMap(TimeNs t, const OccupancyMap& map) {
   Impl& m = *impl_;
+  const BusyTimer busy(&m.busy_s);
   m.time(t);
   try {
     if (Impl::due(t, &m.next_map, m.cfg.map_hz)) m.occupied(t, map);
@@ -281,6 +298,7 @@ void LiveView::onMap(TimeNs t, const OccupancyMap& map) {
 
 void LiveView::onPlan(TimeNs t, const PlanResult& plan) {
   Impl& m = *impl_;
+  const BusyTimer busy(&m.busy_s);
   if (!m.cfg.plan || plan.status != PlanResult::Status::kPlanned) return;
   if (m.wanted(Impl::kGoals)) {
     SceneEntity goals;
@@ -318,6 +336,7 @@ void LiveView::onPlan(TimeNs t, const PlanResult& plan) {
 
 void LiveView::onStatus(TimeNs t, const LiveViewStatus& s) {
   Impl& m = *impl_;
+  const BusyTimer busy(&m.busy_s);
   if (!Impl::due(t, &m.next_status, m.cfg.status_hz) || !m.wanted(Impl::kStatus)) return;
   std::string o = "{\"timestamp\":{\"sec\":" + std::to_string(stamp(t) / 1000000000) +
                   ",\"nsec\":" + std::to_string(stamp(t) % 1000000000) + "},\"state\":";
@@ -346,6 +365,8 @@ std::vector<LiveViewChannelStats> LiveView::stats() const {
 
 const std::string& LiveView::recorderError() const { return impl_->recorder_error; }
 
+double LiveView::busySeconds() const { return impl_->busy_s; }
+
 }  // namespace voxplore::viz
 
 namespace voxplore::viz {
@@ -358,6 +379,8 @@ std::string viewerStatsJson(const LiveView& view, const FoxgloveServer* server, 
   if (server) ss = server->stats();
   std::string o = "{\n  \"duration_s\": ";
   appendNumber(o, duration_s);
+  o += ",\n  \"view_busy_s\": ";
+  appendNumber(o, view.busySeconds());
   o += ",\n  \"channels\": [";
   for (std::size_t i = 0; i < built.size(); ++i) {
     const LiveViewChannelStats& c = built[i];
@@ -378,7 +401,9 @@ std::string viewerStatsJson(const LiveView& view, const FoxgloveServer* server, 
          ", \"clients_accepted\": " + std::to_string(ss.clients_accepted) +
          ", \"clients_refused\": " + std::to_string(ss.clients_refused) +
          ", \"clients_disconnected_for_input\": " + std::to_string(ss.clients_disconnected_for_input) +
-         ", \"time_messages\": " + std::to_string(ss.time_messages) + "}";
+         ", \"time_messages\": " + std::to_string(ss.time_messages) + ", \"io_thread_cpu_s\": ";
+    appendNumber(o, ss.io_thread_cpu_s);
+    o += "}";
   }
   if (recorder) {
     o += ",\n  \"recording\": {\"path\": ";

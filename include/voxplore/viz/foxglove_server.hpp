@@ -58,6 +58,7 @@ struct FoxgloveServerStats {
   std::uint64_t clients_disconnected_for_input = 0;
   std::uint64_t time_messages = 0;
   std::size_t clients_now = 0;
+  double io_thread_cpu_s = 0.0;  ///< CPU time of the server's I/O thread so far
   std::vector<FoxgloveChannelStats> channels;  ///< by channel id
 };
 

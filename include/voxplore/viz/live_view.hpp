@@ -96,6 +96,8 @@ class LiveView {
   void onStatus(TimeNs t, const LiveViewStatus& status);
 
   std::vector<LiveViewChannelStats> stats() const;
+  /// Wall time spent in the calls above (building messages, scoring frontiers, recording), s.
+  double busySeconds() const;
   /// Why the recording stopped (empty while it is written).
   const std::string& recorderError() const;
 
