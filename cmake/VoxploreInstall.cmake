@@ -1,8 +1,8 @@
-# Install rules and the exported CMake package: find_package(voxplore) gives voxplore::core, ::lattice, ::planning, ::control, ::mission, ::recon, ::sysid, ::mavlink, ::dronecan and ::links.
+# Install rules and the exported CMake package: find_package(voxplore) gives voxplore::core, ::lattice, ::planning, ::control, ::mission, ::recon, ::sysid, ::mavlink, ::dronecan, ::links and ::viz.
 include(CMakePackageConfigHelpers)
 
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/voxplore DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS voxplore_core voxplore_recon voxplore_lattice voxplore_planning voxplore_control voxplore_mission voxplore_sysid voxplore_mavlink voxplore_dronecan voxplore_links EXPORT voxploreTargets
+install(TARGETS voxplore_core voxplore_recon voxplore_lattice voxplore_planning voxplore_control voxplore_mission voxplore_sysid voxplore_mavlink voxplore_dronecan voxplore_links voxplore_viz EXPORT voxploreTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}

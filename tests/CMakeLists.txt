@@ -43,6 +43,7 @@ voxplore_add_test(test_mcap_writer voxplore::viz)
 voxplore_add_test(test_foxglove_json voxplore::viz nlohmann_json::nlohmann_json)
 voxplore_add_test(test_foxglove_server voxplore::viz nlohmann_json::nlohmann_json)
 voxplore_add_test(test_live_view voxplore::viz nlohmann_json::nlohmann_json)
+target_compile_definitions(test_live_view PRIVATE VOXPLORE_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 voxplore_add_test(test_fc_link voxplore::links voxplore::sim_fc)
 # The MAVLink codec against node-mavlink, an independent implementation (npm; installed into
 # tests/interop/mavlink/node_modules by scripts/install-deps.sh, versions pinned there).

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "hand_built_maps.hpp"
@@ -250,4 +252,33 @@ TEST(LiveView, SettingsAreCheckedByName) {
   c.tf_hz = std::nan("");
   EXPECT_THROW(c.validate(), InvalidArgument);
   EXPECT_THROW(LiveView(c, nullptr, nullptr), InvalidArgument);
+}
+
+TEST(LiveView, TheCommittedLayoutShowsTheViewsChannels) {
+  // docs/foxglove_layout.json names topics in its 3D panel, its image panel and its plots
+  // ("/status.explored_m3"): each must be one the view advertises, with the field it plots.
+  std::ifstream f(std::string(VOXPLORE_DOCS_DIR) + "/foxglove_layout.json");
+  ASSERT_TRUE(f.good());
+  const json layout = json::parse(f);
+  const LiveView view(LiveViewConfig{}, nullptr, nullptr);
+  std::set<std::string> topics;
+  for (const auto& s : view.stats()) topics.insert(s.topic);
+  std::vector<std::string> named;
+  for (const auto& [id, panel] : layout["configById"].items()) {
+    if (panel.contains("topics"))
+      for (const auto& [topic, cfg] : panel["topics"].items()) named.push_back(topic);
+    if (panel.contains("imageMode") && panel["imageMode"].contains("imageTopic")) named.push_back(panel["imageMode"]["imageTopic"]);
+    if (panel.contains("topicPath")) named.push_back(panel["topicPath"]);
+    if (panel.contains("paths"))
+      for (const json& p : panel["paths"]) {
+        const std::string v = p["value"];
+        const std::size_t dot = v.find('.');
+        named.push_back(v.substr(0, dot));
+        EXPECT_TRUE(v.substr(dot + 1) == "explored_m3" || v.substr(dot + 1) == "coverage") << v;
+      }
+  }
+  EXPECT_GE(named.size(), 8u);
+  for (const std::string& t : named) EXPECT_TRUE(topics.count(t)) << t << " is not a channel of the view";
+  const json& frontiers = layout["configById"]["3D!voxplore"]["topics"]["/map/frontiers"];
+  EXPECT_EQ(frontiers["colorField"], "score");
 }

@@ -96,6 +96,8 @@ struct LiveView::Impl {
   std::uint64_t map_version = 0;
   bool map_sent_once = false;
   std::uint64_t occupied_subscriptions = 0;
+  std::uint64_t occupied_dropped = 0;  ///< the server's drops on /map/occupied, as last seen
+  TimeNs last_full_map = std::numeric_limits<TimeNs>::min();
   double busy_s = 0.0;
 
   Impl(const LiveViewConfig& c, FoxgloveServer* s, McapWriter* r) : cfg(c), server(s), recorder(r), scorer(c.scorer) {
@@ -162,12 +164,20 @@ struct LiveView::Impl {
       const std::uint64_t made = server->subscriptionsMade(sinks[kOccupied].server_id);
       if (made != occupied_subscriptions) full = true;  // someone new: the whole map again
       occupied_subscriptions = made;
+      // A client lost blocks (it fell behind): the whole map again, at most every 10 s.
+      const FoxgloveServerStats ss = server->stats();
+      const std::uint64_t dropped = sinks[kOccupied].server_id <= ss.channels.size() ? ss.channels[sinks[kOccupied].server_id - 1].dropped : 0;
+      if (dropped != occupied_dropped && (last_full_map == std::numeric_limits<TimeNs>::min() || t - last_full_map >= nanoseconds(10.0))) {
+        full = true;
+        occupied_dropped = dropped;
+      }
     }
     if (!wanted(kOccupied)) return;
     if (!full && map.version() == map_version) return;
     IndexBox region = full ? IndexBox{Index3::Zero(), map.dims()} : map.changedRegionSince(map_version);
     map_version = map.version();
     map_sent_once = true;
+    if (full) last_full_map = t;
     const double r = map.resolution();
     const double z0 = map.origin_W().z(), z_span = std::max(r, static_cast<double>(map.dims().z()) * r);
     std::vector<std::string> deleted;

@@ -8,6 +8,7 @@
 #include <voxplore/planning/builtin_planners.hpp>
 #include <voxplore/recon/reconstruction_tsdf.hpp>
 #include <voxplore/sysid/attitude_sysid.hpp>
+#include <voxplore/viz/foxglove_json.hpp>
 
 #include <cmath>
 
@@ -56,7 +57,11 @@ int main() {
   const bool fit_ok = std::abs(fit.roll.tau_s - 0.15) < 1e-3 && std::abs(fit.roll.gain - 1.05) < 1e-3 &&
                       std::abs(fit.pitch.tau_s - 0.2) < 1e-3 && std::abs(fit.pitch.gain - 0.95) < 1e-3;
 
-  const bool ok = fit_ok && map.numVoxels() == 64 && map.numFrontiers() == 6 && cam.height() == 450 && scores.size() == 6 &&
+  // The viewer's messages: a frame transform in Foxglove's JSON.
+  const std::string tf = voxplore::viz::frameTransformsJson(1500000000, {{"world", "body", voxplore::Transform::Identity()}});
+  const bool viz_ok = tf.find("\"sec\":1,\"nsec\":500000000") != std::string::npos;
+
+  const bool ok = fit_ok && viz_ok && map.numVoxels() == 64 && map.numFrontiers() == 6 && cam.height() == 450 && scores.size() == 6 &&
                   scores[0].score > 0.0f && has_splat && mission.phase() == voxplore::MissionPhase::kSpin &&
                   !out.done && tsdf.numBlocks() == 1;
   std::cout << "consumer: voxels " << map.numVoxels() << ", frontiers " << map.numFrontiers() << ", camera rows "
