@@ -27,8 +27,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # plots written by the simulator
   python3 python3-matplotlib python3-numpy
-  # watching a run: the Foxglove WebSocket server (header-only), JSON
-  libwebsocketpp-dev libasio-dev nlohmann-json3-dev
+  # watching a run: the Foxglove WebSocket server (header-only), JSON, MCAP chunk compression
+  libwebsocketpp-dev libasio-dev nlohmann-json3-dev libzstd-dev
   # interoperability tests against independent implementations from the npm registry
   nodejs
 )

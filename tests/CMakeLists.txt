@@ -1,5 +1,7 @@
 find_package(GTest REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # the viewer suites parse what they receive
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # and open zstd MCAP chunks
 include(GoogleTest)
 
 # One GoogleTest suite per component.
@@ -39,10 +41,10 @@ voxplore_add_test(test_dronecan voxplore::dronecan)
 voxplore_add_test(test_links voxplore::links)
 voxplore_add_test(test_can_transport voxplore::links)
 voxplore_add_test(test_dronecan_node voxplore::links)
-voxplore_add_test(test_mcap_writer voxplore::viz)
+voxplore_add_test(test_mcap_writer voxplore::viz PkgConfig::ZSTD)
 voxplore_add_test(test_foxglove_json voxplore::viz nlohmann_json::nlohmann_json)
 voxplore_add_test(test_foxglove_server voxplore::viz nlohmann_json::nlohmann_json)
-voxplore_add_test(test_live_view voxplore::viz nlohmann_json::nlohmann_json)
+voxplore_add_test(test_live_view voxplore::viz nlohmann_json::nlohmann_json PkgConfig::ZSTD)
 target_compile_definitions(test_live_view PRIVATE VOXPLORE_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 voxplore_add_test(test_fc_link voxplore::links voxplore::sim_fc)
 # The MAVLink codec against node-mavlink, an independent implementation (npm; installed into

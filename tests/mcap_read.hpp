@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include <zstd.h>
+
 #include "voxplore/core/crc32.hpp"
 
 namespace voxplore::test {
@@ -39,6 +41,9 @@ struct McapFile {
   std::map<std::uint16_t, McapChannel> channels;
   std::vector<McapMessage> messages;
   std::vector<std::uint64_t> chunk_offsets;
+  std::vector<std::string> chunk_compressions;
+  std::uint64_t chunk_records_bytes = 0;  ///< uncompressed
+  std::uint64_t chunk_stored_bytes = 0;   ///< as stored (compressed)
   // From the summary.
   std::uint64_t stat_messages = 0, stat_chunks = 0, stat_start = 0, stat_end = 0;
   std::map<std::uint16_t, std::uint64_t> stat_counts;
@@ -114,17 +119,33 @@ inline McapFile readMcap(const std::string& path) {
         r.le<std::uint64_t>();
         const auto usize = r.le<std::uint64_t>();
         const auto ucrc = r.le<std::uint32_t>();
-        EXPECT_EQ(r.str(), "") << "uncompressed";
+        const std::string compression = r.str();
+        out.chunk_compressions.push_back(compression);
         const auto rlen = r.le<std::uint64_t>();
-        EXPECT_EQ(rlen, usize);
-        const std::size_t rstart = r.pos();
-        EXPECT_EQ(voxplore::crc32(b.data() + rstart, rlen), ucrc) << "chunk at " << at;
-        McapCursor in(b, rstart, rstart + rlen);
+        const std::string stored = r.bytes(rlen);
+        // The chunk's records, decompressed; offsets (message indexes) are into them.
+        std::string records;
+        if (compression.empty()) {
+          EXPECT_EQ(rlen, usize);
+          records = stored;
+        } else if (compression == "zstd") {
+          records.resize(usize);
+          const std::size_t n = ZSTD_decompress(records.data(), records.size(), stored.data(), stored.size());
+          EXPECT_FALSE(ZSTD_isError(n)) << "chunk at " << at;
+          EXPECT_EQ(n, usize) << "chunk at " << at;
+        } else {
+          ADD_FAILURE() << "compression " << compression;
+        }
+        out.chunk_records_bytes += usize;
+        out.chunk_stored_bytes += rlen;
+        EXPECT_EQ(voxplore::crc32(records.data(), records.size()), ucrc) << "chunk at " << at;
+        const std::size_t rstart = 0;
+        McapCursor in(records, 0, records.size());
         while (in.more()) {
           const std::size_t rec = in.pos() - rstart;
           const auto iop = in.le<std::uint8_t>();
           const auto ilen = in.le<std::uint64_t>();
-          McapCursor ir(b, in.pos(), in.pos() + ilen);
+          McapCursor ir(records, in.pos(), in.pos() + ilen);
           if (iop == 0x03) {
             McapSchema s;
             s.id = ir.le<std::uint16_t>();

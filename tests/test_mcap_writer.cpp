@@ -23,10 +23,14 @@ std::string tempPath(const std::string& name) {
 
 }  // namespace
 
-TEST(McapWriter, ChunksIndexesStatisticsAndCrcsReadBack) {
-  const std::string path = tempPath("three_channels.mcap");
+class McapWriterChunks : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(McapWriterChunks, ChunksIndexesStatisticsAndCrcsReadBack) {
+  const std::string compression = GetParam();
+  const std::string path = tempPath("three_channels_" + compression + ".mcap");
   McapWriterOptions o;
   o.chunk_bytes = 4096;  // many chunks
+  o.compression = compression;
   {
     McapWriter w(path, o);
     const auto s1 = w.addSchema("foxglove.FrameTransforms", "jsonschema", R"({"type":"object"})");
@@ -88,7 +92,15 @@ TEST(McapWriter, ChunksIndexesStatisticsAndCrcsReadBack) {
     }
   }
   EXPECT_EQ(indexed, 1110u);
+  for (const std::string& c : f.chunk_compressions) EXPECT_EQ(c, compression);
+  if (compression == "zstd")
+    EXPECT_LT(f.chunk_stored_bytes * 2, f.chunk_records_bytes) << "the repetitive messages compress";
+  else
+    EXPECT_EQ(f.chunk_stored_bytes, f.chunk_records_bytes);
 }
+
+INSTANTIATE_TEST_SUITE_P(Compression, McapWriterChunks, ::testing::Values(std::string("zstd"), std::string("")),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param.empty() ? std::string("none") : i.param; });
 
 TEST(McapWriter, AnEmptyRecordingIsAValidFile) {
   const std::string path = tempPath("empty.mcap");
@@ -105,6 +117,12 @@ TEST(McapWriter, BadUseIsNamed) {
   McapWriterOptions small;
   small.chunk_bytes = 10;
   EXPECT_THROW(McapWriter(tempPath("small.mcap"), small), voxplore::InvalidArgument);
+  McapWriterOptions lz4;
+  lz4.compression = "lz4";
+  EXPECT_THROW(McapWriter(tempPath("lz4.mcap"), lz4), voxplore::InvalidArgument);
+  McapWriterOptions level;
+  level.zstd_level = 30;
+  EXPECT_THROW(McapWriter(tempPath("level.mcap"), level), voxplore::InvalidArgument);
   McapWriter w(tempPath("bad.mcap"));
   EXPECT_THROW(w.addChannel(3, "/x", "json"), voxplore::InvalidArgument);
   EXPECT_THROW(w.write(0, 0, 0, "x"), voxplore::InvalidArgument);

@@ -185,7 +185,6 @@ struct LiveView::Impl {
     const int E = OccupancyMap::kBlockEdge;
     const Index3 b_lo = region.min / E;
     const Index3 b_hi = (region.max + Index3::Constant(E - 1)) / E;  // exclusive
-    std::size_t cubes = 0;
     for (int bz = b_lo.z(); bz < b_hi.z(); ++bz)
       for (int by = b_lo.y(); by < b_hi.y(); ++by)
         for (int bx = b_lo.x(); bx < b_hi.x(); ++bx) {
@@ -215,7 +214,6 @@ struct LiveView::Impl {
           if (!full && it != sent_blocks.end() && it->second == sig) continue;
           sent_blocks[b] = sig;
           en.id = "b" + std::to_string(b);
-          cubes += en.cubes.size();
           entities.push_back(std::move(en));
         }
     if (deleted.empty() && entities.empty()) return;
@@ -233,7 +231,6 @@ struct LiveView::Impl {
       }
     }
     if (!deleted.empty()) send(kOccupied, t, sceneUpdateJson(t, "world", deleted, {}));
-    (void)cubes;
   }
 
   void frontiers(TimeNs t, const OccupancyMap& map) {

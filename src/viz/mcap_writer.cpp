@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstring>
 #include <limits>
+#include <zstd.h>
 
 #include "voxplore/core/crc32.hpp"
 #include "voxplore/core/error.hpp"
@@ -50,6 +51,10 @@ McapWriter::McapWriter(const std::string& path, const McapWriterOptions& options
   if (path.empty()) throw InvalidArgument("mcap: the recording's path is empty");
   if (options.chunk_bytes < 1024 || options.chunk_bytes > (std::size_t{64} << 20))
     throw InvalidArgument("mcap: chunk_bytes " + std::to_string(options.chunk_bytes) + " outside [1024, 67108864]");
+  if (options.compression != "" && options.compression != "zstd")
+    throw InvalidArgument("mcap: compression '" + options.compression + "' is not one of zstd, (none)");
+  if (options.zstd_level < 1 || options.zstd_level > 19)
+    throw InvalidArgument("mcap: zstd_level " + std::to_string(options.zstd_level) + " outside [1, 19]");
   file_ = std::fopen(tmp_path_.c_str(), "wb");
   if (!file_) throw Error("mcap: cannot create " + tmp_path_ + ": " + std::strerror(errno));
   std::string head(kMagic, sizeof kMagic);
@@ -157,14 +162,24 @@ void McapWriter::flushChunk() {
   ci.end_ns = chunk_has_messages_ ? chunk_end_ns_ : 0;
   ci.offset = offset_;
   ci.records_size = chunk_.size();
+  std::string packed;
+  if (options_.compression == "zstd") {
+    packed.resize(ZSTD_compressBound(chunk_.size()));
+    const std::size_t n = ZSTD_compress(packed.data(), packed.size(), chunk_.data(), chunk_.size(), options_.zstd_level);
+    if (ZSTD_isError(n)) throw Error(std::string("mcap: zstd: ") + ZSTD_getErrorName(n));
+    packed.resize(n);
+  }
+  const std::string& records = options_.compression.empty() ? chunk_ : packed;
+  ci.compressed_size = records.size();
   std::string c;
   le<std::uint64_t>(c, ci.start_ns);
   le<std::uint64_t>(c, ci.end_ns);
-  le<std::uint64_t>(c, chunk_.size());                  // uncompressed size
+  le<std::uint64_t>(c, chunk_.size());                        // uncompressed size
   le<std::uint32_t>(c, crc32(chunk_.data(), chunk_.size()));  // uncompressed CRC
-  str(c, "");                                           // no compression
-  le<std::uint64_t>(c, chunk_.size());
-  c += chunk_;
+  str(c, options_.compression);
+  le<std::uint64_t>(c, records.size());
+  c += records;
+  stats_.uncompressed_chunk_bytes += chunk_.size();
   std::string rec;
   record(rec, kChunk, c);
   ci.length = rec.size();
@@ -273,8 +288,8 @@ void McapWriter::close() {
     le<std::uint32_t>(c, static_cast<std::uint32_t>(offs.size()));
     c += offs;
     le<std::uint64_t>(c, ci.index_length);
-    str(c, "");
-    le<std::uint64_t>(c, ci.records_size);  // compressed size (= uncompressed: none)
+    str(c, options_.compression);
+    le<std::uint64_t>(c, ci.compressed_size);
     le<std::uint64_t>(c, ci.records_size);
     record(g, kChunkIndex, c);
   }

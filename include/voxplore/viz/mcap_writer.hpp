@@ -1,6 +1,7 @@
 // MCAP recordings (the MCAP format, version 0: https://mcap.dev/spec): a file of schemas,
 // channels and time-stamped messages that Foxglove and the MCAP tools open. The writer puts
-// the messages in uncompressed chunks with their CRC-32 and per-channel message indexes, and
+// the messages in chunks (zstd-compressed by default) with the CRC-32 of their uncompressed
+// records and per-channel message indexes, and
 // closes the file with a data-end record (the data section's CRC), a summary (schemas,
 // channels, statistics, chunk indexes), summary offsets and the footer (the summary's CRC),
 // so that readers find every channel and message without scanning the file.
@@ -25,12 +26,16 @@ struct McapWriterOptions {
   std::string library = "voxplore";  ///< written in the header
   /// A chunk is closed once its records reach this size; [1 KiB, 64 MiB].
   std::size_t chunk_bytes = std::size_t{1} << 20;
+  /// Chunk compression: "zstd" (Foxglove, Lichtblick and the MCAP tools read it) or "" (none).
+  std::string compression = "zstd";
+  int zstd_level = 3;  ///< [1, 19]
 };
 
 struct McapWriterStats {
   std::uint64_t messages = 0;
   std::uint64_t chunks = 0;
   std::uint64_t bytes = 0;  ///< of the file so far
+  std::uint64_t uncompressed_chunk_bytes = 0;  ///< the chunks' records before compression
 };
 
 class McapWriter {
@@ -77,7 +82,7 @@ class McapWriter {
   struct ChunkIndex {
     std::uint64_t start_ns, end_ns, offset, length;
     std::map<std::uint16_t, std::uint64_t> index_offsets;
-    std::uint64_t index_length, records_size;
+    std::uint64_t index_length, records_size, compressed_size;
   };
 
   void flushChunk();

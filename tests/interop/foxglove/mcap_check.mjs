@@ -3,6 +3,7 @@
 //
 //   node mcap_check.mjs FILE [--strict]
 //
+//   Chunks may be uncompressed or zstd (decoded by fzstd).
 //   1. McapStreamReader over the whole file (chunk and attachment CRCs checked): every record
 //      counted by type, messages per channel id; every "json" message parsed and checked
 //      against its schema when that is a Foxglove one (foxglove_schemas.mjs; --strict also
@@ -24,7 +25,13 @@
 import { readFileSync } from 'node:fs';
 import zlib from 'node:zlib';
 import { McapStreamReader, McapIndexedReader, Opcode } from '@mcap/core';
+import { decompress as zstdDecompress } from 'fzstd';
 import { validateMessage, validateJsonSchemaText, jsonWithBigInts } from './foxglove_schemas.mjs';
+
+// zstd chunks through fzstd (an independent pure-JavaScript decoder); @mcap/core brings none.
+const decompressHandlers = {
+  zstd: (buffer, decompressedSize) => zstdDecompress(buffer, new Uint8Array(Number(decompressedSize))),
+};
 
 const args = process.argv.slice(2);
 const strict = args.includes('--strict');
@@ -81,7 +88,7 @@ async function main() {
   const jsonProblems = [];
   const schemaOk = new Map(); // schema id -> problems of its JSON Schema text
   try {
-    const reader = new McapStreamReader({ validateCrcs: true, includeChunks: true });
+    const reader = new McapStreamReader({ validateCrcs: true, includeChunks: true, decompressHandlers });
     reader.append(bytes);
     for (let rec; (rec = reader.nextRecord()); ) {
       records[rec.type] = (records[rec.type] ?? 0) + 1;
@@ -144,7 +151,7 @@ async function main() {
   };
   let reader;
   try {
-    reader = await McapIndexedReader.Initialize({ readable });
+    reader = await McapIndexedReader.Initialize({ readable, decompressHandlers });
   } catch (e) {
     fail(`indexed reader: ${e.message}`);
   }
