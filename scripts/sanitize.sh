@@ -6,7 +6,7 @@
 #                                suite runs). CI runs it after the test suite.
 #   scripts/sanitize.sh tsan     ThreadSanitizer into ./build-tsan, the suites whose code runs
 #                                threads (depth camera, noise bands, reconstruction, the
-#                                planner's goal threads, the worker pool), with
+#                                planner's goal threads, the worker pool, the viewer's server), with
 #                                scripts/tsan.supp for the uninstrumented libraries. Not in CI.
 #
 # Any report fails the run: undefined behaviour stops the test (-fno-sanitize-recover), and
@@ -20,7 +20,7 @@ if [ "$kind" != asan ] && [ "$kind" != tsan ]; then
 fi
 if [ "$kind" = tsan ]; then
   bash scripts/install-deps.sh
-  suites=(test_core_helpers test_depth_camera test_sensor_noise test_reconstruction test_splat_planner)
+  suites=(test_core_helpers test_depth_camera test_sensor_noise test_reconstruction test_splat_planner test_foxglove_server)
   cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS="-fsanitize=thread" \
     -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" -DVOXPLORE_BUILD_BENCH=OFF -DVOXPLORE_BUILD_APPS=OFF >/dev/null
   cmake --build build-tsan -j "$(nproc)" --target "${suites[@]}"

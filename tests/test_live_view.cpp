@@ -14,7 +14,9 @@
 #include "voxplore/core/error.hpp"
 #include "voxplore/planning/min_snap_trajectory.hpp"
 #include "voxplore/viz/live_view.hpp"
+#include "voxplore/viz/foxglove_server.hpp"
 #include "voxplore/viz/mcap_writer.hpp"
+#include "ws_test_client.hpp"
 
 namespace fs = std::filesystem;
 using namespace voxplore;
@@ -281,4 +283,53 @@ TEST(LiveView, TheCommittedLayoutShowsTheViewsChannels) {
   for (const std::string& t : named) EXPECT_TRUE(topics.count(t)) << t << " is not a channel of the view";
   const json& frontiers = layout["configById"]["3D!voxplore"]["topics"]["/map/frontiers"];
   EXPECT_EQ(frontiers["colorField"], "score");
+}
+
+TEST(LiveView, AClientThatLostMapBlocksGetsTheWholeMapAgainAtMostEvery10s) {
+  viz::FoxgloveServerOptions so;
+  so.port = 0;
+  so.client_buffer_bytes = 64 * 1024;  // the whole map below is larger: it is dropped
+  viz::FoxgloveServer server(so);
+  const std::string path = tempPath("lost_blocks.mcap");
+  McapWriter rec(path);
+  LiveViewConfig cfg;
+  cfg.frontiers_hz = 0.0;
+  LiveView view(cfg, &server, &rec);
+  OccupancyMap map(smallBox());
+  for (int y = 0; y < 32; ++y)
+    for (int z = 0; z < 16; ++z) map.setState(Index3(5, y, z), VoxelState::kOccupied);
+  map.commitUpdate();
+  // A client that subscribes to the map and never reads.
+  test::WsClient stalled(server.port(), "foxglove.websocket.v1", 4096);
+  ASSERT_NE(stalled.response().find(" 101 "), std::string::npos);
+  stalled.readJson();  // serverInfo
+  const json adv = stalled.readJson();
+  std::uint32_t occupied = 0;
+  for (const json& c : adv["channels"])
+    if (c["topic"] == "/map/occupied") occupied = c["id"];
+  ASSERT_GT(occupied, 0u);
+  stalled.sendJson({{"op", "subscribe"}, {"subscriptions", {{{"id", 1}, {"channelId", occupied}}}}});
+  ASSERT_TRUE(test::eventually([&] { return server.hasSubscribers(occupied); }));
+  auto droppedOnMap = [&] { return server.stats().channels[occupied - 1].dropped; };
+  view.onMap(0, map);  // the whole map: too large for the client's queue, dropped
+  ASSERT_TRUE(test::eventually([&] { return droppedOnMap() >= 1; }));
+  for (int s = 1; s <= 12; ++s) {
+    map.setState(Index3(20, s, 2), VoxelState::kOccupied);  // one block changes each second
+    map.commitUpdate();
+    view.onMap(nanoseconds(s), map);
+  }
+  rec.close();
+  const test::McapFile f = test::readMcap(path);
+  ASSERT_TRUE(f.ok);
+  const std::vector<json> occ = messagesOf(f, "/map/occupied");
+  ASSERT_EQ(occ.size(), 13u);
+  EXPECT_EQ(occ[0]["entities"].size(), 8u);
+  for (int s = 1; s <= 12; ++s) {
+    // The whole map again at 10 s (the first second 10 s after the last whole map); one
+    // block otherwise. Blocks (2, 0, 0) and (2, 1, 0) are the changed ones: 9 or 10 in all.
+    if (s == 10)
+      EXPECT_GE(occ[s]["entities"].size(), 9u) << "at " << s << " s";
+    else
+      EXPECT_EQ(occ[s]["entities"].size(), 1u) << "at " << s << " s";
+  }
 }
