@@ -90,6 +90,15 @@ target_link_libraries(voxplore_sim_sitl
   PRIVATE voxplore::sim_sensors voxplore::sim_vehicle yaml-cpp)
 voxplore_set_warnings(voxplore_sim_sitl)
 
+# sim/campaign — planners × scenes × seeds of voxplore-sim runs in their own processes:
+# the grid, resumable atomic run folders, a local pool of workers, Slurm job arrays.
+find_package(nlohmann_json 3 REQUIRED)
+add_library(voxplore_sim_campaign campaign/campaign.cpp)
+add_library(voxplore::sim_campaign ALIAS voxplore_sim_campaign)
+target_include_directories(voxplore_sim_campaign PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(voxplore_sim_campaign PUBLIC voxplore::core PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+voxplore_set_warnings(voxplore_sim_campaign)
+
 # voxplore::sim_lcm — the SITL link to voxplore-onboard over LCM (the onboard contract).
 add_library(voxplore_sim_lcm sitl/lcm_onboard_link.cpp)
 add_library(voxplore::sim_lcm ALIAS voxplore_sim_lcm)

@@ -118,12 +118,18 @@ target_compile_definitions(test_run_outputs PRIVATE VOXPLORE_DOCS_DIR="${PROJECT
 voxplore_add_test(test_fuzz_inputs voxplore_fuzz_harnesses)
 target_compile_definitions(test_fuzz_inputs PRIVATE VOXPLORE_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz")
 voxplore_add_test(test_observable_volume voxplore::sim_eval voxplore::sim_world)
+voxplore_add_test(test_campaign voxplore::sim_campaign nlohmann_json::nlohmann_json)
 
 # Closed-loop SITL run.
 voxplore_add_test(test_exploration_run voxplore::sim_sitl voxplore::sim_world voxplore::sim_eval yaml-cpp)
 target_compile_definitions(test_exploration_run PRIVATE VOXPLORE_SCENE_DIR="${PROJECT_SOURCE_DIR}/scenes")
 
 if(VOXPLORE_BUILD_E2E_TESTS)
+# voxplore-sim campaign end to end (docs/campaign.md): the pool, the restart, a killed
+# campaign, the Slurm array's tasks run by hand, status and collect.
+add_test(NAME campaign_end_to_end
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign/campaign_e2e.sh $<TARGET_FILE:voxplore-sim> ${CMAKE_CURRENT_BINARY_DIR}/campaign_e2e)
+set_tests_properties(campaign_end_to_end PROPERTIES LABELS e2e TIMEOUT 600)
 # The viewer (voxplore::viz) against @foxglove/ws-protocol and @mcap/core (npm; installed into
 # tests/interop/foxglove/node_modules by scripts/install-deps.sh, versions pinned there): a
 # test_room run served live and recorded, a client that never reads, a client sending garbage.

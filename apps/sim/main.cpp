@@ -10,11 +10,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "sim/campaign/campaign.hpp"
 #include "sim/eval/ground_truth.hpp"
 #include "sim/eval/report.hpp"
 #include "sim/sitl/exploration_run.hpp"
@@ -96,6 +98,163 @@ std::string joined(const std::vector<std::string>& v) {
   return s;
 }
 
+
+/// voxplore-sim campaign's options.
+struct CampaignArgs {
+  std::string planners, scenes, seeds, file, out, backend, slurm_partition, slurm_time;
+  double time_budget_s = 0.0;
+  int jobs = 0, throttle = 0;
+  std::uint64_t mem_mb = 0;
+  std::size_t index = 0;
+  bool dry_run = false;
+  std::vector<std::string> run_args;
+};
+
+std::string selfExecutable() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw Error("campaign: cannot find this executable (/proc/self/exe): " + ec.message());
+  return p.string();
+}
+
+std::string duration(double s) {
+  if (s < 0) return "?";
+  char b[32];
+  const long t = std::lround(s);
+  if (t >= 3600) std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, (t % 3600) / 60);
+  else std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
+  return b;
+}
+
+/// campaign (run), status, collect, task.
+int runCampaignCommand(const std::string& what, const CampaignArgs& a,
+                       const std::function<int(const std::vector<std::string>&, const std::string&)>& writeReportOf,
+                       bool no_plot) {
+  (void)no_plot;
+  if (what == "status") {
+    std::printf("%s", sim::campaignStatus(sim::readCampaignFile(a.out)).c_str());
+    return 0;
+  }
+  if (what == "collect") {
+    const sim::CampaignFile c = sim::readCampaignFile(a.out);
+    std::vector<std::string> done;
+    std::string csv = "scene,planner,seed,state,dir\n";
+    for (const sim::CampaignRun& r : c.runs) {
+      const sim::RunState st = sim::runState(r, c.build);
+      csv += r.scene + "," + r.planner + "," + std::to_string(r.seed) + "," + sim::runStateName(st) + "," + r.dir + "\n";
+      if (st == sim::RunState::kDone) done.push_back(r.dir);
+    }
+    writeFileAtomically((fs::path(a.out) / "runs.csv").string(), csv);
+    if (done.empty()) throw Error("campaign: no finished run in " + a.out);
+    std::printf("%zu of %zu runs finished\n", done.size(), c.runs.size());
+    return writeReportOf(done, (fs::path(a.out) / "report").string());
+  }
+  if (what == "task") {
+    const sim::CampaignFile c = sim::readCampaignFile(a.out);
+    if (a.index >= c.runs.size())
+      throw InvalidArgument("campaign task: index " + std::to_string(a.index) + " outside the " + std::to_string(c.runs.size()) + " runs");
+    const std::string build = sim::buildIdOf(c.executable);
+    if (build != c.build)
+      throw Error("campaign task: " + c.executable + " is not the build the campaign was written with (" + build + " vs " + c.build + ")");
+    const sim::CampaignRun& r = c.runs[a.index];
+    if (sim::runState(r, c.build) == sim::RunState::kDone) {
+      std::printf("%s %s s%llu: already done\n", r.scene.c_str(), r.planner.c_str(), static_cast<unsigned long long>(r.seed));
+      return 0;
+    }
+    const sim::RunOutcome o = sim::runCampaignRun(r, c.executable, c.build);
+    std::printf("%s %s s%llu: %s after %d attempt(s), %.0f s\n", r.scene.c_str(), r.planner.c_str(),
+                static_cast<unsigned long long>(r.seed), o.ok ? (o.collision ? "collision" : "done") : o.why.c_str(), o.attempts, o.wall_s);
+    return o.ok ? 0 : 1;
+  }
+
+  if (a.out.empty()) throw InvalidArgument("campaign: --out DIR is required");
+  sim::CampaignSpec spec;
+  if (!a.file.empty()) spec = sim::loadCampaignFile(a.file);
+  if (!a.planners.empty()) spec.planners = sim::parseNameList(a.planners, "planners");
+  if (!a.scenes.empty()) spec.scenes = sim::parseNameList(a.scenes, "scenes");
+  if (!a.seeds.empty()) spec.seeds = sim::parseSeeds(a.seeds);
+  if (spec.seeds.empty()) spec.seeds = {1};
+  if (a.time_budget_s > 0.0) spec.time_budget_s = a.time_budget_s;
+  if (!a.run_args.empty()) spec.run_args = a.run_args;
+  spec.validate();
+  sim::CampaignFile c;
+  c.out_dir = a.out;
+  c.executable = selfExecutable();
+  c.build = sim::buildIdOf(c.executable);
+  c.spec = spec;
+  c.runs = sim::expandCampaign(spec, a.out);
+  // Every planner and scene is checked before anything runs.
+  for (const std::string& p : spec.planners)
+    if (!PlannerRegistry::instance().contains(p)) PlannerRegistry::instance().create(p);  // throws, listing the planners
+  int threads = 2;
+  for (std::size_t i = 0; i + 1 < spec.run_args.size(); ++i)
+    if (spec.run_args[i] == "--threads") threads = std::max(1, std::atoi(spec.run_args[i + 1].c_str()));
+  std::uint64_t mem_mb = a.mem_mb;
+  std::uint64_t largest = 0;
+  for (const std::string& name : spec.scenes) {
+    TriangleMesh mesh;
+    const sim::Scene scene = sim::builtinScene(name, sceneDir(), &mesh);
+    largest = std::max<std::uint64_t>(largest, sim::estimateRunMemory(scene, mesh).bytes);
+  }
+  if (mem_mb == 0) mem_mb = largest / (1024 * 1024) + 1024;  // + the reconstruction and the ground truth
+  sim::writeCampaignFile(c);
+  std::printf("campaign: %zu runs (%zu planners x %zu scenes x %zu seeds) in %s; build %s\n", c.runs.size(), spec.planners.size(),
+              spec.scenes.size(), spec.seeds.size(), a.out.c_str(), c.build.c_str());
+  std::fflush(stdout);
+
+  if (a.backend == "slurm") {
+    sim::SlurmOptions so;
+    so.cpus_per_task = threads;
+    so.mem_mb = mem_mb;
+    so.throttle = a.throttle;
+    so.partition = a.slurm_partition;
+    so.time_limit = a.slurm_time;
+    const std::string script = sim::writeSlurmScript(c, so);
+    if (script.empty()) {
+      std::printf("campaign: every run is done\n");
+      return 0;
+    }
+    std::printf("campaign: wrote %s (%d CPUs, %llu MB per task)\n", script.c_str(), threads, static_cast<unsigned long long>(mem_mb));
+    if (a.dry_run) return 0;
+    const std::string cmd = "sbatch --parsable " + shellQuote(script) + " 2>&1";
+    std::FILE* pipe = popen(cmd.c_str(), "r");
+    if (!pipe) throw Error("campaign: cannot run sbatch");
+    std::string answer;
+    char buf[256];
+    while (std::fgets(buf, sizeof buf, pipe)) answer += buf;
+    const int rc = pclose(pipe);
+    while (!answer.empty() && (answer.back() == '\n' || answer.back() == '\r')) answer.pop_back();
+    if (rc != 0) throw Error("campaign: sbatch failed: " + answer);
+    writeFileAtomically((fs::path(a.out) / "slurm_job_id").string(), answer + "\n");
+    std::printf("campaign: submitted job %s; 'voxplore-sim campaign status --out %s' follows it\n", answer.c_str(), a.out.c_str());
+    return 0;
+  }
+
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const int jobs = a.jobs > 0 ? a.jobs : std::max(1, static_cast<int>(cores) / threads);
+  const bool tty = isatty(fileno(stderr)) != 0;
+  std::string last_line;
+  const std::vector<sim::RunOutcome> outcomes = sim::runCampaignLocal(c, jobs, [&](const sim::CampaignProgress& p) {
+    char line[256];
+    std::snprintf(line, sizeof line, "campaign: %zu/%zu done (%zu skipped), %zu running, %zu failed, %s elapsed, ETA %s",
+                  p.done + p.skipped, p.total, p.skipped, p.running, p.failed, duration(p.elapsed_s).c_str(),
+                  duration(p.eta_s).c_str());
+    if (tty) std::fprintf(stderr, "\r%-110s", line);
+    else if (line != last_line) std::fprintf(stderr, "%s\n", line);
+    last_line = line;
+  });
+  if (tty) std::fprintf(stderr, "\n");
+  int failed = 0;
+  for (std::size_t i = 0; i < outcomes.size(); ++i)
+    if (!outcomes[i].ok) {
+      ++failed;
+      std::fprintf(stderr, "campaign: %s %s s%llu failed after %d attempt(s): %s (logs in %s.failed/)\n", c.runs[i].scene.c_str(),
+                   c.runs[i].planner.c_str(), static_cast<unsigned long long>(c.runs[i].seed), outcomes[i].attempts,
+                   outcomes[i].why.c_str(), c.runs[i].dir.c_str());
+    }
+  std::printf("%s", sim::campaignStatus(c).c_str());
+  return failed > 0 ? 1 : 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -180,6 +339,39 @@ int main(int argc, char** argv) {
   std::vector<std::string> report_runs;
   report->add_option("--out", report_out, "report folder (created if missing)")->capture_default_str();
   report->add_option("runs", report_runs, "voxplore-sim output folders")->required()->check(CLI::ExistingDirectory);
+  // voxplore-sim campaign …: planners × scenes × seeds in their own processes (docs/campaign.md).
+  CLI::App* campaign = app.add_subcommand("campaign", "run planners × scenes × seeds, resumable, on local workers or Slurm");
+  std::string c_planners, c_scenes, c_seeds, c_file, c_out, c_backend = "local", c_slurm_partition, c_slurm_time;
+  double c_budget = 0.0;
+  int c_jobs = 0, c_throttle = 0;
+  std::uint64_t c_mem_mb = 0;
+  std::size_t c_index = 0;
+  bool c_dry_run = false;
+  std::vector<std::string> c_run_args;
+  campaign->add_option("--planners", c_planners, "planners, comma-separated (splat,classic,rapid)");
+  campaign->add_option("--scenes", c_scenes, "scenes, comma-separated (names or scene YAML files)");
+  campaign->add_option("--seeds", c_seeds, "seeds: 1-5, or 1,3,7 (default 1)");
+  campaign->add_option("--time-budget", c_budget, "simulated seconds per run for every scene (default: each scene's)");
+  campaign->add_option("--file", c_file, "a campaign YAML file (planners, scenes, seeds, time_budget_s, run_args); options override it");
+  campaign->add_option("--out", c_out, "the campaign folder: <scene>/<planner>/s<seed>/ per run (required)");
+  campaign->add_option("--jobs", c_jobs, "local runs at once (default: cores / render threads per run)")->check(CLI::Range(1, 1024));
+  campaign->add_option("--backend", c_backend, "local (a pool of processes here) or slurm (a job array)")
+      ->check(CLI::IsMember({"local", "slurm"}))
+      ->capture_default_str();
+  campaign->add_flag("--dry-run", c_dry_run, "with --backend slurm: write the sbatch script, do not submit it");
+  campaign->add_option("--slurm-throttle", c_throttle, "with --backend slurm: at most this many tasks at once (0: no limit)")
+      ->check(CLI::Range(0, 100000));
+  campaign->add_option("--slurm-partition", c_slurm_partition, "with --backend slurm: the partition");
+  campaign->add_option("--slurm-time", c_slurm_time, "with --backend slurm: each task's time limit (e.g. 02:00:00)");
+  campaign->add_option("--slurm-mem-mb", c_mem_mb, "with --backend slurm: memory per task (default: the largest scene's estimate + 1 GiB)");
+  campaign->add_option("run_args", c_run_args, "after --: voxplore-sim options for every run (e.g. -- --no-reconstruction)");
+  CLI::App* c_status = campaign->add_subcommand("status", "the state of every run of a campaign folder");
+  c_status->add_option("--out", c_out, "the campaign folder")->required();
+  CLI::App* c_collect = campaign->add_subcommand("collect", "the report over the finished runs (into <out>/report) and results.csv");
+  c_collect->add_option("--out", c_out, "the campaign folder")->required();
+  CLI::App* c_task = campaign->add_subcommand("task", "one run of a campaign folder by index (what each Slurm array task runs)");
+  c_task->add_option("--out", c_out, "the campaign folder")->required();
+  c_task->add_option("--index", c_index, "the run's index in campaign.json")->required();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -187,7 +379,8 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
 
-  if (report->parsed()) {
+  // The report over run folders (voxplore-sim report, campaign collect).
+  auto writeReportOf = [&](const std::vector<std::string>& report_runs, const std::string& report_out) -> int {
     try {
       std::vector<sim::RunRecord> records;
       for (const std::string& d : report_runs) records.push_back(sim::loadRunRecord(d));
@@ -206,6 +399,18 @@ int main(int argc, char** argv) {
     } catch (const std::bad_alloc&) {
       std::fprintf(stderr, "error: out of memory while building the report\n");
       return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "error: %s\n", e.what());
+      return 2;
+    }
+  };
+  if (report->parsed()) return writeReportOf(report_runs, report_out);
+  if (campaign->parsed()) {
+    try {
+      return runCampaignCommand(c_status->parsed() ? "status" : c_collect->parsed() ? "collect" : c_task->parsed() ? "task" : "run",
+                                CampaignArgs{c_planners, c_scenes, c_seeds, c_file, c_out, c_backend, c_slurm_partition,
+                                             c_slurm_time, c_budget, c_jobs, c_throttle, c_mem_mb, c_index, c_dry_run, c_run_args},
+                                writeReportOf, no_plot);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "error: %s\n", e.what());
       return 2;
