@@ -58,7 +58,10 @@ serve_with stalled stalled_client.mjs
 python3 - "$out" <<'PY'
 import json, os, sys
 out = sys.argv[1]
-def summary(n): return json.load(open(os.path.join(out, n, "summary.json")))
+def summary(n):
+    s = json.load(open(os.path.join(out, n, "summary.json")))
+    s.update(json.load(open(os.path.join(out, n, "timing.json"))))  # wall time, RTF (deterministic runs keep them out of summary.json)
+    return s
 def viewer(n): return json.load(open(os.path.join(out, n, "viewer.json")))
 base = summary("none")
 print(f"run: {base['scene']} {base['planner']} seed 1, {base['sim_duration_s']:.0f} s simulated, deterministic, no reconstruction")

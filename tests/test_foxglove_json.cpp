@@ -6,6 +6,7 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 
+#include "base64_decode.hpp"
 #include "voxplore/viz/foxglove_json.hpp"
 
 using namespace voxplore;
@@ -14,22 +15,6 @@ using nlohmann::json;
 
 namespace {
 
-std::string decode64(const std::string& s) {
-  static const std::string kA = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  std::uint32_t acc = 0;
-  int bits = 0;
-  for (char c : s) {
-    if (c == '=') break;
-    acc = (acc << 6) | static_cast<std::uint32_t>(kA.find(c));
-    bits += 6;
-    if (bits >= 8) {
-      bits -= 8;
-      out.push_back(static_cast<char>((acc >> bits) & 0xFF));
-    }
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -89,7 +74,7 @@ TEST(FoxgloveJson, PointCloudPointsDecode) {
   EXPECT_EQ(j["fields"][3]["name"], "score");
   EXPECT_EQ(j["fields"][3]["offset"], 12);
   EXPECT_EQ(j["fields"][3]["type"], 7);
-  const std::string data = decode64(j["data"].get<std::string>());
+  const std::string data = voxplore::test::decode64(j["data"].get<std::string>());
   ASSERT_EQ(data.size(), 32u);
   float f[8];
   std::memcpy(f, data.data(), 32);
@@ -105,7 +90,7 @@ TEST(FoxgloveJson, RawImageRowsAndPixelsInMillimetres) {
   EXPECT_EQ(j["height"], 2);
   EXPECT_EQ(j["encoding"], "16UC1");
   EXPECT_EQ(j["step"], 6);
-  const std::string data = decode64(j["data"].get<std::string>());
+  const std::string data = voxplore::test::decode64(j["data"].get<std::string>());
   ASSERT_EQ(data.size(), 12u);
   std::uint16_t back[6];
   std::memcpy(back, data.data(), 12);  // little-endian, as this machine

@@ -9,6 +9,7 @@
 #include <set>
 #include <nlohmann/json.hpp>
 
+#include "base64_decode.hpp"
 #include "hand_built_maps.hpp"
 #include "mcap_read.hpp"
 #include "voxplore/core/error.hpp"
@@ -39,6 +40,13 @@ MapConfig smallBox() {
   return c;
 }
 
+/// A wall at x = 0.55 m: voxel column 5, all of y and z: blocks bx = 0, by 0..3, bz 0..1.
+void addWall(OccupancyMap& map) {
+  for (int y = 0; y < 32; ++y)
+    for (int z = 0; z < 16; ++z) map.setState(Index3(5, y, z), VoxelState::kOccupied);
+  map.commitUpdate();
+}
+
 std::vector<json> messagesOf(const test::McapFile& f, const std::string& topic) {
   std::vector<json> out;
   for (const auto& m : f.messages)
@@ -46,22 +54,6 @@ std::vector<json> messagesOf(const test::McapFile& f, const std::string& topic) 
   return out;
 }
 
-std::string decode64(const std::string& s) {
-  static const std::string kA = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  std::uint32_t acc = 0;
-  int bits = 0;
-  for (char c : s) {
-    if (c == '=') break;
-    acc = (acc << 6) | static_cast<std::uint32_t>(kA.find(c));
-    bits += 6;
-    if (bits >= 8) {
-      bits -= 8;
-      out.push_back(static_cast<char>((acc >> bits) & 0xFF));
-    }
-  }
-  return out;
-}
 
 std::size_t cubes(const json& update) {
   std::size_t n = 0;
@@ -81,10 +73,7 @@ LiveViewConfig allOn() {
 TEST(LiveView, TheMapGoesOutBlockByBlockAndOnlyWhatChanged) {
   const std::string path = tempPath("map.mcap");
   OccupancyMap map(smallBox());
-  // A wall at x = 0.55 m: voxel column 5, all of y and z: blocks bx = 0, by 0..3, bz 0..1.
-  for (int y = 0; y < 32; ++y)
-    for (int z = 0; z < 16; ++z) map.setState(Index3(5, y, z), VoxelState::kOccupied);
-  map.commitUpdate();
+  addWall(map);
   {
     McapWriter rec(path);
     LiveView view(allOn(), nullptr, &rec);
@@ -180,7 +169,7 @@ TEST(LiveView, RatesDepthPlanAndStatus) {
   EXPECT_EQ(d[0]["height"], 3);
   EXPECT_EQ(d[0]["step"], 8);
   EXPECT_EQ(d[0]["encoding"], "16UC1");
-  const std::string px = decode64(d[0]["data"].get<std::string>());
+  const std::string px = voxplore::test::decode64(d[0]["data"].get<std::string>());
   ASSERT_EQ(px.size(), 4u * 3u * 2u);
   // Decimated pixel (u, v) is the image's (2u, 2v): 10 · 2v + 2u metres, in millimetres.
   for (int v = 0; v < 3; ++v)
@@ -296,9 +285,7 @@ TEST(LiveView, AClientThatLostMapBlocksGetsTheWholeMapAgainAtMostEvery10s) {
   cfg.frontiers_hz = 0.0;
   LiveView view(cfg, &server, &rec);
   OccupancyMap map(smallBox());
-  for (int y = 0; y < 32; ++y)
-    for (int z = 0; z < 16; ++z) map.setState(Index3(5, y, z), VoxelState::kOccupied);
-  map.commitUpdate();
+  addWall(map);
   // A client that subscribes to the map and never reads.
   test::WsClient stalled(server.port(), "foxglove.websocket.v1", 4096);
   ASSERT_NE(stalled.response().find(" 101 "), std::string::npos);

@@ -33,11 +33,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string exeDir() {
+/// This executable's path ("" when /proc/self/exe cannot be read).
+std::string selfPath() {
   std::error_code ec;
   const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string() : p.parent_path().string();
+  return ec ? std::string() : p.string();
 }
+
+std::string exeDir() { return fs::path(selfPath()).parent_path().string(); }
 
 /// Scene files: $VOXPLORE_SCENE_DIR, else the installed share folder, else the source tree.
 std::string sceneDir() {
@@ -101,7 +104,7 @@ std::string joined(const std::vector<std::string>& v) {
 
 /// voxplore-sim campaign's options.
 struct CampaignArgs {
-  std::string planners, scenes, seeds, file, out, backend, slurm_partition, slurm_time;
+  std::string planners, scenes, seeds, file, out, backend = "local", slurm_partition, slurm_time;
   double time_budget_s = 0.0;
   int jobs = 0, throttle = 0;
   std::uint64_t mem_mb = 0;
@@ -111,10 +114,9 @@ struct CampaignArgs {
 };
 
 std::string selfExecutable() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw Error("campaign: cannot find this executable (/proc/self/exe): " + ec.message());
-  return p.string();
+  const std::string p = selfPath();
+  if (p.empty()) throw Error("campaign: cannot find this executable (/proc/self/exe)");
+  return p;
 }
 
 std::string duration(double s) {
@@ -128,9 +130,7 @@ std::string duration(double s) {
 
 /// campaign (run), status, collect, task.
 int runCampaignCommand(const std::string& what, const CampaignArgs& a,
-                       const std::function<int(const std::vector<std::string>&, const std::string&)>& writeReportOf,
-                       bool no_plot) {
-  (void)no_plot;
+                       const std::function<int(const std::vector<std::string>&, const std::string&)>& writeReportOf) {
   if (what == "status") {
     std::printf("%s", sim::campaignStatus(sim::readCampaignFile(a.out)).c_str());
     return 0;
@@ -341,37 +341,31 @@ int main(int argc, char** argv) {
   report->add_option("runs", report_runs, "voxplore-sim output folders")->required()->check(CLI::ExistingDirectory);
   // voxplore-sim campaign …: planners × scenes × seeds in their own processes (docs/campaign.md).
   CLI::App* campaign = app.add_subcommand("campaign", "run planners × scenes × seeds, resumable, on local workers or Slurm");
-  std::string c_planners, c_scenes, c_seeds, c_file, c_out, c_backend = "local", c_slurm_partition, c_slurm_time;
-  double c_budget = 0.0;
-  int c_jobs = 0, c_throttle = 0;
-  std::uint64_t c_mem_mb = 0;
-  std::size_t c_index = 0;
-  bool c_dry_run = false;
-  std::vector<std::string> c_run_args;
-  campaign->add_option("--planners", c_planners, "planners, comma-separated (splat,classic,rapid)");
-  campaign->add_option("--scenes", c_scenes, "scenes, comma-separated (names or scene YAML files)");
-  campaign->add_option("--seeds", c_seeds, "seeds: 1-5, or 1,3,7 (default 1)");
-  campaign->add_option("--time-budget", c_budget, "simulated seconds per run for every scene (default: each scene's)");
-  campaign->add_option("--file", c_file, "a campaign YAML file (planners, scenes, seeds, time_budget_s, run_args); options override it");
-  campaign->add_option("--out", c_out, "the campaign folder: <scene>/<planner>/s<seed>/ per run (required)");
-  campaign->add_option("--jobs", c_jobs, "local runs at once (default: cores / render threads per run)")->check(CLI::Range(1, 1024));
-  campaign->add_option("--backend", c_backend, "local (a pool of processes here) or slurm (a job array)")
+  CampaignArgs ca;
+  campaign->add_option("--planners", ca.planners, "planners, comma-separated (splat,classic,rapid)");
+  campaign->add_option("--scenes", ca.scenes, "scenes, comma-separated (names or scene YAML files)");
+  campaign->add_option("--seeds", ca.seeds, "seeds: 1-5, or 1,3,7 (default 1)");
+  campaign->add_option("--time-budget", ca.time_budget_s, "simulated seconds per run for every scene (default: each scene's)");
+  campaign->add_option("--file", ca.file, "a campaign YAML file (planners, scenes, seeds, time_budget_s, run_args); options override it");
+  campaign->add_option("--out", ca.out, "the campaign folder: <scene>/<planner>/s<seed>/ per run (required)");
+  campaign->add_option("--jobs", ca.jobs, "local runs at once (default: cores / render threads per run)")->check(CLI::Range(1, 1024));
+  campaign->add_option("--backend", ca.backend, "local (a pool of processes here) or slurm (a job array)")
       ->check(CLI::IsMember({"local", "slurm"}))
       ->capture_default_str();
-  campaign->add_flag("--dry-run", c_dry_run, "with --backend slurm: write the sbatch script, do not submit it");
-  campaign->add_option("--slurm-throttle", c_throttle, "with --backend slurm: at most this many tasks at once (0: no limit)")
+  campaign->add_flag("--dry-run", ca.dry_run, "with --backend slurm: write the sbatch script, do not submit it");
+  campaign->add_option("--slurm-throttle", ca.throttle, "with --backend slurm: at most this many tasks at once (0: no limit)")
       ->check(CLI::Range(0, 100000));
-  campaign->add_option("--slurm-partition", c_slurm_partition, "with --backend slurm: the partition");
-  campaign->add_option("--slurm-time", c_slurm_time, "with --backend slurm: each task's time limit (e.g. 02:00:00)");
-  campaign->add_option("--slurm-mem-mb", c_mem_mb, "with --backend slurm: memory per task (default: the largest scene's estimate + 1 GiB)");
-  campaign->add_option("run_args", c_run_args, "after --: voxplore-sim options for every run (e.g. -- --no-reconstruction)");
+  campaign->add_option("--slurm-partition", ca.slurm_partition, "with --backend slurm: the partition");
+  campaign->add_option("--slurm-time", ca.slurm_time, "with --backend slurm: each task's time limit (e.g. 02:00:00)");
+  campaign->add_option("--slurm-mem-mb", ca.mem_mb, "with --backend slurm: memory per task (default: the largest scene's estimate + 1 GiB)");
+  campaign->add_option("run_args", ca.run_args, "after --: voxplore-sim options for every run (e.g. -- --no-reconstruction)");
   CLI::App* c_status = campaign->add_subcommand("status", "the state of every run of a campaign folder");
-  c_status->add_option("--out", c_out, "the campaign folder")->required();
+  c_status->add_option("--out", ca.out, "the campaign folder")->required();
   CLI::App* c_collect = campaign->add_subcommand("collect", "the report over the finished runs (into <out>/report) and results.csv");
-  c_collect->add_option("--out", c_out, "the campaign folder")->required();
+  c_collect->add_option("--out", ca.out, "the campaign folder")->required();
   CLI::App* c_task = campaign->add_subcommand("task", "one run of a campaign folder by index (what each Slurm array task runs)");
-  c_task->add_option("--out", c_out, "the campaign folder")->required();
-  c_task->add_option("--index", c_index, "the run's index in campaign.json")->required();
+  c_task->add_option("--out", ca.out, "the campaign folder")->required();
+  c_task->add_option("--index", ca.index, "the run's index in campaign.json")->required();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -408,9 +402,7 @@ int main(int argc, char** argv) {
   if (campaign->parsed()) {
     try {
       return runCampaignCommand(c_status->parsed() ? "status" : c_collect->parsed() ? "collect" : c_task->parsed() ? "task" : "run",
-                                CampaignArgs{c_planners, c_scenes, c_seeds, c_file, c_out, c_backend, c_slurm_partition,
-                                             c_slurm_time, c_budget, c_jobs, c_throttle, c_mem_mb, c_index, c_dry_run, c_run_args},
-                                writeReportOf, no_plot);
+                                ca, writeReportOf);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "error: %s\n", e.what());
       return 2;

@@ -46,6 +46,27 @@ void stringMap(std::string& o, const std::map<std::string, std::string>& m) {
 
 }  // namespace
 
+std::string McapWriter::schemaRecord(const SchemaRecord& s) {
+  std::string c, r;
+  le<std::uint16_t>(c, s.id);
+  str(c, s.name);
+  str(c, s.encoding);
+  str(c, s.data);
+  record(r, kSchema, c);
+  return r;
+}
+
+std::string McapWriter::channelRecord(const ChannelRecord& ch) {
+  std::string c, r;
+  le<std::uint16_t>(c, ch.id);
+  le<std::uint16_t>(c, ch.schema_id);
+  str(c, ch.topic);
+  str(c, ch.message_encoding);
+  stringMap(c, ch.metadata);
+  record(r, kChannel, c);
+  return r;
+}
+
 McapWriter::McapWriter(const std::string& path, const McapWriterOptions& options)
     : path_(path), tmp_path_(path + ".tmp"), options_(options) {
   if (path.empty()) throw InvalidArgument("mcap: the recording's path is empty");
@@ -95,12 +116,7 @@ std::uint16_t McapWriter::addSchema(const std::string& name, const std::string& 
   if (schemas_.size() >= 65535) throw Error("mcap: more than 65535 schemas in " + path_);
   SchemaRecord s{static_cast<std::uint16_t>(schemas_.size() + 1), name, encoding, std::string(data)};
   // In the open chunk, so that a reader streaming the file meets it before its messages.
-  std::string c;
-  le<std::uint16_t>(c, s.id);
-  str(c, s.name);
-  str(c, s.encoding);
-  str(c, s.data);
-  record(chunk_, kSchema, c);
+  chunk_ += schemaRecord(s);
   schemas_.push_back(std::move(s));
   return schemas_.back().id;
 }
@@ -117,13 +133,7 @@ std::uint16_t McapWriter::addChannel(std::uint16_t schema_id, const std::string&
   ch.topic = topic;
   ch.message_encoding = message_encoding;
   ch.metadata = metadata;
-  std::string c;
-  le<std::uint16_t>(c, ch.id);
-  le<std::uint16_t>(c, ch.schema_id);
-  str(c, ch.topic);
-  str(c, ch.message_encoding);
-  stringMap(c, ch.metadata);
-  record(chunk_, kChannel, c);
+  chunk_ += channelRecord(ch);
   channels_.push_back(std::move(ch));
   return channels_.back().id;
 }
@@ -232,25 +242,10 @@ void McapWriter::close() {
     summary += records;
   };
   std::string g;
-  for (const SchemaRecord& s : schemas_) {
-    std::string c;
-    le<std::uint16_t>(c, s.id);
-    str(c, s.name);
-    str(c, s.encoding);
-    str(c, s.data);
-    record(g, kSchema, c);
-  }
+  for (const SchemaRecord& s : schemas_) g += schemaRecord(s);
   group(kSchema, g);
   g.clear();
-  for (const ChannelRecord& ch : channels_) {
-    std::string c;
-    le<std::uint16_t>(c, ch.id);
-    le<std::uint16_t>(c, ch.schema_id);
-    str(c, ch.topic);
-    str(c, ch.message_encoding);
-    stringMap(c, ch.metadata);
-    record(g, kChannel, c);
-  }
+  for (const ChannelRecord& ch : channels_) g += channelRecord(ch);
   group(kChannel, g);
   g.clear();
   {

@@ -85,6 +85,8 @@ class McapWriter {
     std::uint64_t index_length, records_size, compressed_size;
   };
 
+  static std::string schemaRecord(const SchemaRecord& s);
+  static std::string channelRecord(const ChannelRecord& ch);
   void flushChunk();
   void emit(const std::string& bytes, bool data_section = true);
   void fail(const std::string& what);
