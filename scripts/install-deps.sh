@@ -31,6 +31,8 @@ packages=(
   libwebsocketpp-dev libasio-dev nlohmann-json3-dev libzstd-dev
   # interoperability tests against independent implementations from the npm registry
   nodejs
+  # the campaign's test on a real single-node Slurm cluster (scripts/local-slurm.sh)
+  slurm-wlm munge
 )
 
 case "${1:-}" in

@@ -130,6 +130,11 @@ if(VOXPLORE_BUILD_E2E_TESTS)
 add_test(NAME campaign_end_to_end
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign/campaign_e2e.sh $<TARGET_FILE:voxplore-sim> ${CMAKE_CURRENT_BINARY_DIR}/campaign_e2e)
 set_tests_properties(campaign_end_to_end PROPERTIES LABELS e2e TIMEOUT 600)
+# The campaign as a job array on a real single-node Slurm started by the test (skips, saying
+# why, where its daemons cannot start).
+add_test(NAME campaign_on_slurm
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign/slurm_e2e.sh $<TARGET_FILE:voxplore-sim> ${CMAKE_CURRENT_BINARY_DIR}/campaign_slurm)
+set_tests_properties(campaign_on_slurm PROPERTIES LABELS e2e TIMEOUT 900 SKIP_RETURN_CODE 77)
 # The viewer (voxplore::viz) against @foxglove/ws-protocol and @mcap/core (npm; installed into
 # tests/interop/foxglove/node_modules by scripts/install-deps.sh, versions pinned there): a
 # test_room run served live and recorded, a client that never reads, a client sending garbage.
