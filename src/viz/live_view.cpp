@@ -272,23 +272,31 @@ LiveView::~LiveView() = default;
 void LiveView::onPose(TimeNs t, const Transform& T_WB, const Transform& T_BC) {
   Impl& m = *impl_;
   const BusyTimer busy(&m.busy_s);
-  m.time(t);
-  if (!Impl::due(t, &m.next_tf, m.cfg.tf_hz) || !m.wanted(Impl::kTf)) return;
-  m.send(Impl::kTf, t, frameTransformsJson(t, {{"world", "body", T_WB}, {"body", "camera", T_BC}}));
+  try {
+    m.time(t);
+    if (!Impl::due(t, &m.next_tf, m.cfg.tf_hz) || !m.wanted(Impl::kTf)) return;
+    m.send(Impl::kTf, t, frameTransformsJson(t, {{"world", "body", T_WB}, {"body", "camera", T_BC}}));
+  } catch (const std::exception&) {
+    // Out of memory while building a message: this one is not shown; the flight goes on.
+  }
 }
 
 void LiveView::onDepth(TimeNs t, const DepthImage& depth) {
   Impl& m = *impl_;
   const BusyTimer busy(&m.busy_s);
-  if (!Impl::due(t, &m.next_depth, m.cfg.depth_hz) || !m.wanted(Impl::kDepth)) return;
-  const int d = m.cfg.depth_decimation;
-  const int w = (depth.width() + d - 1) / d, h = (depth.height() + d - 1) / d;
-  std::vector<float> px(static_cast<std::size_t>(w) * h);
-  for (int v = 0; v < h; ++v) {
-    const float* row = depth.row(v * d);
-    for (int u = 0; u < w; ++u) px[static_cast<std::size_t>(v) * w + u] = row[u * d];
+  try {
+    if (!Impl::due(t, &m.next_depth, m.cfg.depth_hz) || !m.wanted(Impl::kDepth)) return;
+    const int d = m.cfg.depth_decimation;
+    const int w = (depth.width() + d - 1) / d, h = (depth.height() + d - 1) / d;
+    std::vector<float> px(static_cast<std::size_t>(w) * h);
+    for (int v = 0; v < h; ++v) {
+      const float* row = depth.row(v * d);
+      for (int u = 0; u < w; ++u) px[static_cast<std::size_t>(v) * w + u] = row[u * d];
+    }
+    m.send(Impl::kDepth, t, rawImageJson(t, "camera", w, h, px.data()));
+  } catch (const std::exception&) {
+    // Out of memory while building a message: this one is not shown; the flight goes on.
   }
-  m.send(Impl::kDepth, t, rawImageJson(t, "camera", w, h, px.data()));
 }
 
 void LiveView::onMap(TimeNs t, const OccupancyMap& map) {
@@ -306,62 +314,70 @@ void LiveView::onMap(TimeNs t, const OccupancyMap& map) {
 void LiveView::onPlan(TimeNs t, const PlanResult& plan) {
   Impl& m = *impl_;
   const BusyTimer busy(&m.busy_s);
-  if (!m.cfg.plan || plan.status != PlanResult::Status::kPlanned) return;
-  if (m.wanted(Impl::kGoals)) {
-    SceneEntity goals;
-    goals.id = "goals";
-    double best = 0.0;
-    for (const GoalEvaluation& g : plan.evaluations) best = std::max(best, g.gain_per_s);
-    for (std::size_t i = 0; i < plan.evaluations.size(); ++i) {
-      const GoalEvaluation& g = plan.evaluations[i];
-      const bool chosen = i == plan.chosen;
-      Rgba c = colorMap(best > 0.0 ? g.gain_per_s / best : 0.0);
-      c.a = g.path_found ? 0.9f : 0.35f;
-      goals.spheres.push_back(Sphere{g.goal_W, chosen ? 0.45 : 0.2, c});
+  try {
+    if (!m.cfg.plan || plan.status != PlanResult::Status::kPlanned) return;
+    if (m.wanted(Impl::kGoals)) {
+      SceneEntity goals;
+      goals.id = "goals";
+      double best = 0.0;
+      for (const GoalEvaluation& g : plan.evaluations) best = std::max(best, g.gain_per_s);
+      for (std::size_t i = 0; i < plan.evaluations.size(); ++i) {
+        const GoalEvaluation& g = plan.evaluations[i];
+        const bool chosen = i == plan.chosen;
+        Rgba c = colorMap(best > 0.0 ? g.gain_per_s / best : 0.0);
+        c.a = g.path_found ? 0.9f : 0.35f;
+        goals.spheres.push_back(Sphere{g.goal_W, chosen ? 0.45 : 0.2, c});
+      }
+      m.send(Impl::kGoals, t, sceneUpdateJson(t, "world", {}, {goals}));
     }
-    m.send(Impl::kGoals, t, sceneUpdateJson(t, "world", {}, {goals}));
-  }
-  if (m.wanted(Impl::kPath)) {
-    SceneEntity path;
-    path.id = "path";
-    if (plan.path_W.size() >= 2) path.lines.push_back(LineStrip{plan.path_W, 3.0, Rgba{1.0f, 0.85f, 0.1f, 1.0f}});
-    m.send(Impl::kPath, t, sceneUpdateJson(t, "world", {}, {path}));
-  }
-  if (m.wanted(Impl::kTrajectory)) {
-    SceneEntity traj;
-    traj.id = "trajectory";
-    LineStrip line{{}, 2.0, Rgba{0.2f, 1.0f, 0.4f, 1.0f}};
-    for (const MinSnapTrajectory& tr : plan.trajectory) {
-      const double T = tr.duration();
-      const int n = std::min(100000, static_cast<int>(std::ceil(T / 0.1)));
-      for (int i = 0; i <= n; ++i) line.points_W.push_back(tr.sample(n ? T * i / n : 0.0).p);
+    if (m.wanted(Impl::kPath)) {
+      SceneEntity path;
+      path.id = "path";
+      if (plan.path_W.size() >= 2) path.lines.push_back(LineStrip{plan.path_W, 3.0, Rgba{1.0f, 0.85f, 0.1f, 1.0f}});
+      m.send(Impl::kPath, t, sceneUpdateJson(t, "world", {}, {path}));
     }
-    if (line.points_W.size() >= 2) traj.lines.push_back(std::move(line));
-    m.send(Impl::kTrajectory, t, sceneUpdateJson(t, "world", {}, {traj}));
+    if (m.wanted(Impl::kTrajectory)) {
+      SceneEntity traj;
+      traj.id = "trajectory";
+      LineStrip line{{}, 2.0, Rgba{0.2f, 1.0f, 0.4f, 1.0f}};
+      for (const MinSnapTrajectory& tr : plan.trajectory) {
+        const double T = tr.duration();
+        const int n = std::min(100000, static_cast<int>(std::ceil(T / 0.1)));
+        for (int i = 0; i <= n; ++i) line.points_W.push_back(tr.sample(n ? T * i / n : 0.0).p);
+      }
+      if (line.points_W.size() >= 2) traj.lines.push_back(std::move(line));
+      m.send(Impl::kTrajectory, t, sceneUpdateJson(t, "world", {}, {traj}));
+    }
+  } catch (const std::exception&) {
+    // Out of memory while building a message: this one is not shown; the flight goes on.
   }
 }
 
 void LiveView::onStatus(TimeNs t, const LiveViewStatus& s) {
   Impl& m = *impl_;
   const BusyTimer busy(&m.busy_s);
-  if (!Impl::due(t, &m.next_status, m.cfg.status_hz) || !m.wanted(Impl::kStatus)) return;
-  std::string o = "{\"timestamp\":{\"sec\":" + std::to_string(stamp(t) / 1000000000) +
-                  ",\"nsec\":" + std::to_string(stamp(t) % 1000000000) + "},\"state\":";
-  appendString(o, s.state);
-  o += ",\"reason\":";
-  appendString(o, s.reason);
-  o += ",\"t_s\":";
-  appendNumber(o, s.t_s);
-  o += ",\"explored_m3\":";
-  appendNumber(o, s.explored_m3);
-  o += ",\"coverage\":";
-  if (std::isfinite(s.coverage)) appendNumber(o, s.coverage);
-  else o += "null";
-  o += ",\"real_time_factor\":";
-  if (std::isfinite(s.real_time_factor)) appendNumber(o, s.real_time_factor);
-  else o += "null";
-  o += "}";
-  m.send(Impl::kStatus, t, o);
+  try {
+    if (!Impl::due(t, &m.next_status, m.cfg.status_hz) || !m.wanted(Impl::kStatus)) return;
+    std::string o = "{\"timestamp\":{\"sec\":" + std::to_string(stamp(t) / 1000000000) +
+                    ",\"nsec\":" + std::to_string(stamp(t) % 1000000000) + "},\"state\":";
+    appendString(o, s.state);
+    o += ",\"reason\":";
+    appendString(o, s.reason);
+    o += ",\"t_s\":";
+    appendNumber(o, s.t_s);
+    o += ",\"explored_m3\":";
+    appendNumber(o, s.explored_m3);
+    o += ",\"coverage\":";
+    if (std::isfinite(s.coverage)) appendNumber(o, s.coverage);
+    else o += "null";
+    o += ",\"real_time_factor\":";
+    if (std::isfinite(s.real_time_factor)) appendNumber(o, s.real_time_factor);
+    else o += "null";
+    o += "}";
+    m.send(Impl::kStatus, t, o);
+  } catch (const std::exception&) {
+    // Out of memory while building a message: this one is not shown; the flight goes on.
+  }
 }
 
 std::vector<LiveViewChannelStats> LiveView::stats() const {
