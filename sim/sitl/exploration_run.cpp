@@ -146,10 +146,12 @@ struct ExplorationRun::Impl {
     const double r = map.resolution();
     return static_cast<double>(n) * r * r * r;
   }
-  double coverageNow() const {
+  /// Observed share of the observable volume, for `observed_m3` (observedM3()).
+  double coverageOf(double observed_m3) const {
     const double r = mapper.map().resolution();
-    return observable.count > 0 ? observedM3() / (static_cast<double>(observable.count) * r * r * r) : 0.0;
+    return observable.count > 0 ? observed_m3 / (static_cast<double>(observable.count) * r * r * r) : 0.0;
   }
+  double coverageNow() const { return coverageOf(observedM3()); }
 
   static MapperConfig mapperConfigOf(const Scene& s, const ExplorationRunConfig& c) {
     MapperConfig m;
@@ -472,8 +474,7 @@ struct ExplorationRun::Impl {
           st.state = supervisor ? supervisor->stateName() : link ? link->missionState() : mission.phaseName();
           st.t_s = static_cast<double>(k) * dt;
           st.explored_m3 = map.exploredVolume_m3();
-          const double r = map.resolution();
-          st.coverage = observable.count > 0 ? observed_m3 / (static_cast<double>(observable.count) * r * r * r) : 0.0;
+          st.coverage = coverageOf(observed_m3);
           st.real_time_factor = st.t_s / std::max(secondsSince(wall0), 1e-9);
           view->onStatus(t, st);
         }
