@@ -176,6 +176,48 @@ TEST(RapidPlanner, TheFollowersWayToEveryChosenFrontierKeepsTheClearance) {
   EXPECT_GE(flown, 100u);
 }
 
+// A floor lying on the map box's bottom face has no voxel layer of its own (it is seen only
+// from inside the box): the map says free down to z = 0. Descending towards frontiers ahead
+// and below, the follower's way keeps the clearance from the box faces as from obstacles.
+TEST(RapidPlanner, TheFollowersWayKeepsTheClearanceFromTheMapBoxFaces) {
+  Hall hall(7.0);  // free from z = 0 to 3 m: no floor or ceiling voxel
+  std::mt19937_64 rng(20261225);
+  const double clearance = 0.3, r = hall.map.resolution();
+  std::size_t flown = 0, checked = 0;
+  double lowest = 10.0;
+  for (int i = 0; i < 300; ++i) {
+    PlanningContext ctx = contextAt(hall, Vec3::Zero(), 0.0);
+    TrajectoryPoint s;
+    const bool low = i % 2 == 0;
+    s.p = Vec3(0.5 + 3.0 * uniform01(rng), 0.6 + 6.8 * uniform01(rng), low ? 0.35 + 0.5 * uniform01(rng) : 2.15 + 0.5 * uniform01(rng));
+    const Vec3 dv(1.0, uniform01(rng) - 0.5, (low ? -1.0 : 1.0) * uniform01(rng));
+    s.v = dv.normalized() * (1.5 * uniform01(rng));
+    s.yaw = 0.3 * (uniform01(rng) - 0.5);
+    ctx.p_W = s.p;
+    ctx.yaw_rad = s.yaw;
+    ctx.in_flight = true;
+    ctx.start = s;
+    RapidPlanner planner;
+    const PlanResult res = planner.plan(ctx);
+    if (!res.velocity || res.velocity->v_W.norm() == 0.0) continue;
+    ++flown;
+    VelocityReference ref = *res.velocity;
+    ref.valid_s = RapidPlannerConfig{}.reaction_s;
+    VelocityFollower f(ctx.follower, 0, s, ref);
+    for (TimeNs t = 1000000; t < 30000000000LL && !f.stoppedAt(t); t += 1000000) {
+      f.advance(t);
+      const Vec3 q = f.at(t).p;
+      if ((q - s.p).norm() <= r) continue;
+      ++checked;
+      lowest = std::min(lowest, q.z());
+      ASSERT_GE(hall.map.boxClearance(q), clearance - 0.25 * r) << "case " << i << " at " << q.transpose() << ": " << res.reason;
+    }
+  }
+  std::printf("%zu of 300 states near the floor or the ceiling answered with a velocity, %zu points checked, lowest z %.3f m\n",
+              flown, checked, lowest);
+  EXPECT_GE(flown, 100u);
+}
+
 TEST(RapidPlanner, WithNoFrontierInViewItFallsBackToClassicAndBrakesFirstWhenMoving) {
   const Hall hall(4.0);
   RapidPlanner planner;

@@ -457,7 +457,10 @@ bool Mission::stopIfUnsafe(TimeNs t, const OccupancyMap& map, const Vec3& p_est_
   const double clearance = config_.collision_radius_m + config_.tracking_margin_m;
   const double r = map.resolution();
   const int reach = static_cast<int>(std::ceil(clearance / r)) + 1;
+  // Occupied voxels, and the map box's faces (a floor on the box's bottom face may have no
+  // voxel of its own).
   auto tooClose = [&](const Vec3& p) {
+    if (map.boxClearance(p) < clearance) return true;
     const Index3 c = map.voxelAt(p);
     for (int dz = -reach; dz <= reach; ++dz)
       for (int dy = -reach; dy <= reach; ++dy)
@@ -494,7 +497,7 @@ bool Mission::stopIfUnsafe(TimeNs t, const OccupancyMap& map, const Vec3& p_est_
     ++safety_stops_;
     if (why)
       *why = "braking: the velocity reference would come within " + std::to_string(clearance) +
-             " m of an occupied voxel at (" + std::to_string(at.x()) + ", " + std::to_string(at.y()) + ", " +
+             " m of an occupied voxel or the map box at (" + std::to_string(at.x()) + ", " + std::to_string(at.y()) + ", " +
              std::to_string(at.z()) + ")";
     return true;
   }
@@ -522,7 +525,7 @@ bool Mission::stopIfUnsafe(TimeNs t, const OccupancyMap& map, const Vec3& p_est_
   cancelReplanning();
   ++safety_stops_;
   if (why)
-    *why = "the committed flight passes within " + std::to_string(clearance) + " m of an occupied voxel at (" +
+    *why = "the committed flight passes within " + std::to_string(clearance) + " m of an occupied voxel or the map box at (" +
            std::to_string(at.x()) + ", " + std::to_string(at.y()) + ", " + std::to_string(at.z()) + ")";
   return true;
 }

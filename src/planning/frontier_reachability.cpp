@@ -52,9 +52,7 @@ double FrontierReachability::passageRadius() const {
 bool FrontierReachability::clearOf(std::size_t linear, double radius) const {
   if (!(field_->distance(linear) >= radius)) return false;
   if (!config_.box_faces_are_obstacles) return true;
-  const Vec3 c = map_->voxelCenter_W(map_->indexOf(linear));
-  const Vec3 lo = c - map_->config().box_min_W, hi = map_->config().box_max_W - c;
-  return std::min(lo.minCoeff(), hi.minCoeff()) >= radius;
+  return map_->boxClearance(map_->voxelCenter_W(map_->indexOf(linear))) >= radius;
 }
 
 bool FrontierReachability::traversedPose(std::size_t linear) const {

@@ -56,7 +56,7 @@ MinSnapTrajectory clearTrajectory(std::vector<Vec3> knots, std::vector<double> y
         need = std::min<double>(need, edf.distanceAt(map, kn[sgi] + (kn[sgi + 1] - kn[sgi]) * (double(i) / n)));
       for (double t = 0.0; t <= T[sgi]; t += step_s) {
         const Vec3 p = traj.sample(t0 + t).p;
-        const double box = std::min((p - map.config().box_min_W).minCoeff(), (map.config().box_max_W - p).minCoeff());
+        const double box = map.boxClearance(p);
         if (edf.distanceAt(map, p) < need - 1e-6 || box < std::min<double>(need, ctx.collision_radius_m) - 1e-6) {
           bad_segment = static_cast<int>(sgi);
           break;

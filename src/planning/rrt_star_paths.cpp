@@ -147,8 +147,7 @@ struct Geometry {
   /// be in the map at all, since its voxels are only seen from inside.
   double boxClearance(const Vec3& p_W) const {
     if (!cfg.box_faces_are_obstacles) return std::numeric_limits<double>::infinity();
-    const Vec3 lo = p_W - map->config().box_min_W, hi = map->config().box_max_W - p_W;
-    return std::min(lo.minCoeff(), hi.minCoeff());
+    return map->boxClearance(p_W);
   }
 
   /// Every voxel touched by a→b keeps the clearance. Checking the voxels themselves rather

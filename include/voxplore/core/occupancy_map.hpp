@@ -3,6 +3,7 @@
 // it and DistanceField derives from it. It owns no thread and no clock.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -51,6 +52,12 @@ class OccupancyMap {
   std::size_t numVoxels() const { return voxels_.size(); }
   /// World position of the minimum corner of voxel (0, 0, 0).
   const Vec3& origin_W() const { return grid_.origin_W(); }
+  /// Distance from p_W to the nearest face of the map box (negative outside it). The box
+  /// bounds every flight, and a surface lying on a face (the floor of most scenes) may have
+  /// no voxel layer in the map, so planners keep their clearance from the faces too.
+  double boxClearance(const Vec3& p_W) const {
+    return std::min((p_W - config_.box_min_W).minCoeff(), (config_.box_max_W - p_W).minCoeff());
+  }
 
   bool contains(const Index3& ijk) const { return grid_.contains(ijk); }
   std::size_t linearIndex(const Index3& ijk) const { return grid_.linearIndex(ijk); }

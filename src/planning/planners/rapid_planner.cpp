@@ -84,9 +84,12 @@ std::vector<RapidCandidate> RapidPlanner::candidates(const PlanningContext& ctx,
   const double r = map.resolution();
   const double a_max = ctx.limits.a_max, v_max = ctx.limits.v_max;
   const double clearance = ctx.collision_radius_m;
+  // Known free, with the clearance from obstacles, unknown space and the map box's faces
+  // (a floor on the box's bottom face may have no voxel of its own in the map).
   auto clearAt = [&](const Vec3& q) {
     const Index3 v = map.voxelAt(q);
-    return map.contains(v) && map.state(v) == VoxelState::kFree && field.distanceAt(map, q) >= clearance;
+    return map.contains(v) && map.state(v) == VoxelState::kFree && field.distanceAt(map, q) >= clearance &&
+           map.boxClearance(q) >= clearance;
   };
   // The way the mission's follower would fly a candidate: from the hand-over state towards
   // v_to, held for the reaction time, then braked to rest; every point of it, sampled every
