@@ -7,7 +7,8 @@
 #
 # The interoperability tests' npm packages (exact versions in their package-lock.json) go into
 # project-local folders: tests/interop/mavlink/node_modules (node-mavlink) and
-# tests/interop/foxglove/node_modules (@foxglove/ws-protocol, ws, @mcap/core).
+# tests/interop/foxglove/node_modules (@foxglove/ws-protocol, ws, @mcap/core); the report's
+# browser test drives Debian's chromium with tests/report/node_modules (playwright-core).
 set -euo pipefail
 
 packages=(
@@ -31,6 +32,8 @@ packages=(
   libwebsocketpp-dev libasio-dev nlohmann-json3-dev libzstd-dev
   # interoperability tests against independent implementations from the npm registry
   nodejs
+  # the report's browser test (tests/report: headless, driven by playwright-core)
+  chromium
   # the campaign's test on a real single-node Slurm cluster (scripts/local-slurm.sh)
   slurm-wlm munge
 )
@@ -70,7 +73,7 @@ fi
 
 # The npm packages, when their lock file changed since the last install (a copy of it marks it).
 root="$(cd "$(dirname "$0")/.." && pwd)"
-for dir in "$root/tests/interop/mavlink" "$root/tests/interop/foxglove"; do
+for dir in "$root/tests/interop/mavlink" "$root/tests/interop/foxglove" "$root/tests/report"; do
   stamp="$dir/node_modules/.voxplore-installed-lock.json"
   if [ -f "$stamp" ] && cmp -s "$dir/package-lock.json" "$stamp"; then
     echo "install-deps: npm packages of ${dir#$root/} already installed"

@@ -69,6 +69,9 @@ add_library(voxplore_sim_eval
   eval/observable_volume.cpp
   eval/recon_metrics.cpp
   eval/report.cpp
+  eval/report_figures.cpp
+  eval/report_html.cpp
+  eval/report_svg.cpp
   eval/run_outputs.cpp
 )
 add_library(voxplore::sim_eval ALIAS voxplore_sim_eval)

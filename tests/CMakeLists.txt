@@ -112,7 +112,8 @@ voxplore_add_test(test_velocity_follower voxplore::planning)
 # Reconstruction and its metrics.
 voxplore_add_test(test_reconstruction voxplore::recon voxplore::sim_eval voxplore::sim_sensors voxplore::sim_world)
 
-voxplore_add_test(test_report voxplore::sim_eval)
+voxplore_add_test(test_report voxplore::sim_eval yaml-cpp)
+target_compile_definitions(test_report PRIVATE VOXPLORE_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 voxplore_add_test(test_run_outputs voxplore::sim_eval voxplore::sysid yaml-cpp)
 target_compile_definitions(test_run_outputs PRIVATE VOXPLORE_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 voxplore_add_test(test_fuzz_inputs voxplore_fuzz_harnesses)
@@ -228,4 +229,13 @@ set(VOXPLORE_CLI_FILES ${cli_out}/short/summary.json ${cli_out}/short/volume.csv
     ${cli_out}/short/trajectory.csv ${cli_out}/short/map.vxm ${cli_out}/short/occupied.ply ${cli_out}/short/volume.png)
 voxplore_cli_test(cli_short_maze_run ok "\"scene\": \"maze\".*outputs in" ${sim_exe} --deterministic --time-budget 20 --quiet --out ${cli_out}/short)
 unset(VOXPLORE_CLI_FILES)
+# voxplore-sim report's report.html as a person sees it: Debian's chromium, headless, driven by
+# playwright-core (npm; installed into tests/report/node_modules by scripts/install-deps.sh,
+# versions pinned there) over a fixture campaign the script writes: the tables and figures
+# visible, a clicked header sorting. The screenshot stays in report_in_browser/report.png.
+# Skips (77), saying why, where Node.js or chromium cannot start.
+add_test(NAME report_in_browser
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report/report_in_browser.sh $<TARGET_FILE:voxplore-sim> ${VOXPLORE_NODE}
+          ${CMAKE_CURRENT_BINARY_DIR}/report_in_browser)
+set_tests_properties(report_in_browser PROPERTIES LABELS "integration;browser" TIMEOUT 180 SKIP_RETURN_CODE 77)
 endif()

@@ -334,7 +334,8 @@ int main(int argc, char** argv) {
   sysid->add_option("log", sysid_log, "log CSV (docs/outputs.md, attitude identification log)")->required();
   sysid->add_option("--yaml", sysid_yaml, "write a run config flying the NMPC with the identified model");
   // voxplore-sim report [--out DIR] RUN_DIR...: the thesis' tables and figures over runs.
-  CLI::App* report = app.add_subcommand("report", "tables (thesis 4.1, 4.2) and plots over several run folders");
+  CLI::App* report = app.add_subcommand(
+      "report", "tables (thesis 4.1, 4.2), SVG figures, a run index and one report.html over several run folders");
   std::string report_out = "out/report";
   std::vector<std::string> report_runs;
   report->add_option("--out", report_out, "report folder (created if missing)")->capture_default_str();
@@ -378,7 +379,9 @@ int main(int argc, char** argv) {
     try {
       std::vector<sim::RunRecord> records;
       for (const std::string& d : report_runs) records.push_back(sim::loadRunRecord(d));
-      const sim::ReportTables tables = sim::buildReport(records);
+      sim::ReportOptions options;
+      options.report_dir = report_out;  // the run index links to the runs' files from there
+      const sim::ReportTables tables = sim::buildReport(records, options);
       sim::writeReport(tables, report_out);
       for (const std::string& w : tables.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
       std::string cmd = (fs::exists("/usr/bin/python3") ? std::string("/usr/bin/python3") : std::string("python3")) +
@@ -386,9 +389,11 @@ int main(int argc, char** argv) {
       for (const std::string& d : report_runs) cmd += " " + shellQuote(d);
       if (!no_plot && std::system(cmd.c_str()) != 0)
         std::fprintf(stderr, "warning: plotting failed (%s); the tables are written\n", cmd.c_str());
-      std::printf("%zu runs\n\n## Completeness at the plateau, %% of the best method (thesis Table 4.1)\n\n%s\n"
-                  "## Reconstruction: F-score at 4 cm and RMSE (thesis Table 4.2)\n\n%s\nreport in %s\n",
-                  records.size(), tables.completeness_md.c_str(), tables.reconstruction_md.c_str(), report_out.c_str());
+      std::printf("%zu runs\n\n## Completeness at the plateau, %% of the best method, and coverage (thesis Table 4.1)\n\n"
+                  "%s\n## Reconstruction: F-score at 4 cm and RMSE (thesis Table 4.2)\n\n%s\nreport in %s (report.html: "
+                  "tables, %zu figures, the run index)\n",
+                  records.size(), tables.completeness_md.c_str(), tables.reconstruction_md.c_str(), report_out.c_str(),
+                  tables.figures.size());
       return 0;
     } catch (const std::bad_alloc&) {
       std::fprintf(stderr, "error: out of memory while building the report\n");
