@@ -4,6 +4,9 @@
 // stale ones, the local pool, and the Slurm job-array script. The runs here are small shell
 // programs standing in for voxplore-sim (the suite's end-to-end test runs the real one).
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -276,6 +279,48 @@ TEST(Campaign, TheCampaignFileRoundTrips) {
     f << "{\"version\": 1, \"runs\": 3}";
   }
   EXPECT_THROW(readCampaignFile(d.string()), FormatError);
+}
+
+// One campaign process per folder: a second one (another process, or another lock in this
+// one: flock locks belong to the open file) is refused with the holder's pid; the lock goes
+// with its holder, also when the holder is killed.
+TEST(Campaign, OneCampaignProcessWorksOnAFolderAtATime) {
+  const fs::path d = scratch("lock");
+  {
+    const CampaignLock first(d.string());
+    try {
+      const CampaignLock second(d.string());
+      FAIL() << "a second lock on the same folder was granted";
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("another campaign process (pid " + std::to_string(::getpid()) + ")"), std::string::npos) << what;
+      EXPECT_NE(what.find(d.string()), std::string::npos) << what;
+    }
+    // Another folder is another lock.
+    EXPECT_NO_THROW(CampaignLock(scratch("lock_other").string()));
+  }
+  EXPECT_NO_THROW(CampaignLock(d.string()));  // released with its holder
+  // A child holds it, then is killed: the folder is free again.
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const CampaignLock held(d.string());
+    const char c = 'x';
+    if (::write(ready[1], &c, 1) != 1) ::_exit(1);
+    ::pause();
+    ::_exit(0);
+  }
+  char c = 0;
+  ASSERT_EQ(::read(ready[0], &c, 1), 1);
+  EXPECT_THROW(CampaignLock(d.string()), Error);
+  ::kill(child, SIGKILL);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ::close(ready[0]);
+  ::close(ready[1]);
+  EXPECT_NO_THROW(CampaignLock(d.string()));
 }
 
 TEST(Campaign, TheSlurmScriptIsAnArrayOfTheRunsNotDone) {

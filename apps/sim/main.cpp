@@ -197,6 +197,7 @@ int runCampaignCommand(const std::string& what, const CampaignArgs& a,
     largest = std::max<std::uint64_t>(largest, sim::estimateRunMemory(scene, mesh).bytes);
   }
   if (mem_mb == 0) mem_mb = largest / (1024 * 1024) + 1024;  // + the reconstruction and the ground truth
+  const sim::CampaignLock lock(a.out);  // held until the runs end (local) or are submitted (slurm)
   sim::writeCampaignFile(c);
   std::printf("campaign: %zu runs (%zu planners x %zu scenes x %zu seeds) in %s; build %s\n", c.runs.size(), spec.planners.size(),
               spec.scenes.size(), spec.seeds.size(), a.out.c_str(), c.build.c_str());

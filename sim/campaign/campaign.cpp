@@ -2,12 +2,14 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -273,6 +275,35 @@ void writeCampaignFile(const CampaignFile& c) {
                   {"runs", runs}};
   fs::create_directories(c.out_dir);
   writeFileAtomically((fs::path(c.out_dir) / "campaign.json").string(), j.dump(1) + "\n");
+}
+
+CampaignLock::CampaignLock(const std::string& out_dir) {
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  const std::string path = (fs::path(out_dir) / "campaign.lock").string();
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw Error("campaign: cannot open " + path + ": " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    char buf[32] = {};
+    const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+    std::string holder = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+    while (!holder.empty() && (holder.back() == '\n' || holder.back() == ' ')) holder.pop_back();
+    ::close(fd_);
+    fd_ = -1;
+    if (err == EWOULDBLOCK)
+      throw Error("campaign: another campaign process" + (holder.empty() ? std::string() : " (pid " + holder + ")") +
+                  " works on " + out_dir + "; wait for it or stop it first ('campaign status' reads the folder meanwhile)");
+    throw Error("campaign: cannot lock " + path + ": " + std::strerror(err));
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  // A pid not written costs only a second process's message its pid: the lock holds anyway.
+  const bool pid_written = ::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, pid.data(), pid.size(), 0) == static_cast<ssize_t>(pid.size());
+  (void)pid_written;
+}
+
+CampaignLock::~CampaignLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the flock
 }
 
 CampaignFile readCampaignFile(const std::string& out_dir) {

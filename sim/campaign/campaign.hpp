@@ -73,6 +73,22 @@ struct CampaignFile {
 void writeCampaignFile(const CampaignFile& c);
 CampaignFile readCampaignFile(const std::string& out_dir);
 
+/// One campaign process per folder: an exclusive flock(2) on DIR/campaign.lock, taken before
+/// campaign.json is written and held while the runs go (the kernel drops it when the process
+/// ends, however it ends, so a killed campaign leaves no stale lock). The file records the
+/// holder's pid for the message. Throws Error naming the folder (and the holder) when another
+/// process holds it, or when the lock file cannot be made.
+class CampaignLock {
+ public:
+  explicit CampaignLock(const std::string& out_dir);
+  ~CampaignLock();
+  CampaignLock(const CampaignLock&) = delete;
+  CampaignLock& operator=(const CampaignLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 /// The result of one run attempted (with its retry).
 struct RunOutcome {
   bool ok = false;          ///< the folder is in place (exit code 0 or 3)
