@@ -107,6 +107,8 @@ voxplore_add_test(test_frontier_reachability voxplore::planning)
 voxplore_add_test(test_splat_planner voxplore::planning voxplore::sim_world voxplore::sim_sensors)
 voxplore_add_test(test_classic_planner voxplore::planning)
 voxplore_add_test(test_rapid_planner voxplore::planning voxplore::mission)
+voxplore_add_test(test_esm_tree voxplore::planning)
+voxplore_add_test(test_esm_gain voxplore::planning)
 voxplore_add_test(test_velocity_follower voxplore::planning)
 
 # Reconstruction and its metrics.

@@ -261,23 +261,34 @@ TEST(ExplorationRun, TheNmpcFliesTheRoomThroughTheAttitudeLoop) {
 // The frontier baselines explore the room: Classic (plan when idle, nearest cluster) and Rapid
 // (velocity references replanned while flying, Classic when nothing is in view), each to 90 %
 // of the observable volume without a collision.
-TEST(ExplorationRun, ClassicAndRapidExploreTheRoomWithoutCollision) {
+namespace {
+
+/// A deterministic run of `planner` in the small room (no reconstruction), with its figures
+/// printed and the room's common expectations checked: no collision, 90 % coverage.
+ExplorationRunResult flyTheRoom(const char* planner) {
   const Room room = smallRoom();
   const ObservableVolume obs = computeObservableVolume(room.scene, room.mesh, room.scene.resolution_m);
+  ExplorationRunConfig cfg = deterministicConfig(1);
+  cfg.planner = planner;
+  cfg.reconstruction = false;
+  ExplorationRun run(room.scene, room.mesh, cfg, obs, nullptr);
+  const ExplorationRunResult r = run.run();
+  std::printf("small room, %s: coverage %.4f in %.1f s (%s), %zu iterations, %llu requests in flight, %llu taken over, "
+              "%llu late\n",
+              planner, r.coverage, r.sim_duration_s, r.end_reason.c_str(), r.iterations,
+              static_cast<unsigned long long>(r.requests_in_flight), static_cast<unsigned long long>(r.handovers),
+              static_cast<unsigned long long>(r.late_plans));
+  EXPECT_EQ(r.collisions, 0u) << "at " << r.collision_p_W.transpose() << ", t = " << r.collision_t_s;
+  EXPECT_GE(r.coverage, 0.90);
+  return r;
+}
+
+}  // namespace
+
+TEST(ExplorationRun, ClassicAndRapidExploreTheRoomWithoutCollision) {
   for (const char* planner : {"classic", "rapid"}) {
     SCOPED_TRACE(planner);
-    ExplorationRunConfig cfg = deterministicConfig(1);
-    cfg.planner = planner;
-    cfg.reconstruction = false;
-    ExplorationRun run(room.scene, room.mesh, cfg, obs, nullptr);
-    const ExplorationRunResult& r = run.run();
-    std::printf("small room, %s: coverage %.4f in %.1f s (%s), %zu iterations, %llu requests in flight, %llu taken over, "
-                "%llu late\n",
-                planner, r.coverage, r.sim_duration_s, r.end_reason.c_str(), r.iterations,
-                static_cast<unsigned long long>(r.requests_in_flight), static_cast<unsigned long long>(r.handovers),
-                static_cast<unsigned long long>(r.late_plans));
-    EXPECT_EQ(r.collisions, 0u) << "at " << r.collision_p_W.transpose() << ", t = " << r.collision_t_s;
-    EXPECT_GE(r.coverage, 0.90);
+    const ExplorationRunResult r = flyTheRoom(planner);
     EXPECT_EQ(r.refused_handovers, 0u);
     if (std::string(planner) == "rapid") {
       // It asks again every 0.2 s while flying (in this small room it mostly flies Classic's
@@ -286,6 +297,19 @@ TEST(ExplorationRun, ClassicAndRapidExploreTheRoomWithoutCollision) {
       EXPECT_GT(r.requests_in_flight, 10u);
     } else {
       EXPECT_EQ(r.requests_in_flight, 0u);  // Classic plans when idle
+    }
+  }
+}
+
+// ESM_IPP ends when its tree sees nothing more; ESM_Recon (which, like the original, has no
+// end) flies the room's whole budget.
+TEST(ExplorationRun, EsmIppAndEsmReconExploreTheRoomWithoutCollision) {
+  for (const char* planner : {"esm_ipp", "esm_recon"}) {
+    SCOPED_TRACE(planner);
+    const ExplorationRunResult r = flyTheRoom(planner);
+    EXPECT_GT(r.requests_in_flight, 10u);  // the tree grows while each segment is flown
+    if (std::string(planner) == "esm_ipp") {
+      EXPECT_EQ(r.end_reason, "exploration complete");
     }
   }
 }

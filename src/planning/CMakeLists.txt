@@ -11,6 +11,10 @@ add_library(voxplore_planning
   planners/splat_planner.cpp
   planners/classic_planner.cpp
   planners/rapid_planner.cpp
+  esm_gain.cpp
+  esm_tree.cpp
+  planners/esm_ipp_planner.cpp
+  planners/esm_recon_planner.cpp
 )
 add_library(voxplore::planning ALIAS voxplore_planning)
 set_target_properties(voxplore_planning PROPERTIES EXPORT_NAME planning OUTPUT_NAME voxplore_planning)

@@ -5,6 +5,8 @@
 
 #include "voxplore/planning/exploration_planner.hpp"
 #include "voxplore/planning/planners/classic_planner.hpp"
+#include "voxplore/planning/planners/esm_ipp_planner.hpp"
+#include "voxplore/planning/planners/esm_recon_planner.hpp"
 #include "voxplore/planning/planners/rapid_planner.hpp"
 #include "voxplore/planning/planners/splat_planner.hpp"
 
@@ -27,6 +29,12 @@ const std::vector<BuiltinPlanner>& builtins() {
        }},
       {"rapid", [](const PlannerParams& p) -> std::unique_ptr<ExplorationPlanner> {
          return std::make_unique<RapidPlanner>(RapidPlannerConfig::fromParams(p));
+       }},
+      {"esm_ipp", [](const PlannerParams& p) -> std::unique_ptr<ExplorationPlanner> {
+         return std::make_unique<EsmIppPlanner>(EsmIppPlannerConfig::fromParams(p));
+       }},
+      {"esm_recon", [](const PlannerParams& p) -> std::unique_ptr<ExplorationPlanner> {
+         return std::make_unique<EsmReconPlanner>(EsmReconPlannerConfig::fromParams(p));
        }},
   };
   return list;
