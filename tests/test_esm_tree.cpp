@@ -138,7 +138,9 @@ TEST(EsmTree, CommittingKeepsExactlyTheSubtreeOfTheCommittedSegment) {
   Hall h;
   fillBox(h.map, Vec3(0, 0, 0), Vec3(10, 10, 3), VoxelState::kFree);
   h.refresh();
-  EsmTree tree;
+  EsmTreeConfig tc;
+  tc.rewire_root = false;
+  EsmTree tree(tc);
   tree.reset(Vec3(5, 5, 1.5), 0.0);
   std::mt19937_64 rng(3);
   const auto evaluate = [](EsmNode& n) { n.gain = 2.0; };
@@ -163,7 +165,7 @@ TEST(EsmTree, CommittingKeepsExactlyTheSubtreeOfTheCommittedSegment) {
   const Vec3 new_root = tree.node(child).p_W;
   ASSERT_GT(kept.size(), 1u);
   ASSERT_LT(kept.size(), tree.size() - 1);
-  tree.commit(child);
+  tree.commit(child, clearIn(h), 1.5);
   std::set<Key> now;
   for (std::size_t i = 0; i < tree.size(); ++i) now.insert(keyOf(tree.node(static_cast<int>(i)).p_W));
   EXPECT_EQ(now, kept);
@@ -172,7 +174,40 @@ TEST(EsmTree, CommittingKeepsExactlyTheSubtreeOfTheCommittedSegment) {
   EXPECT_EQ(tree.root().cost_s, 0.0);
   EXPECT_EQ(tree.root().gain, 0.0);  // the root counts no gain
   expectConsistent(tree);
-  EXPECT_THROW(tree.commit(0), InvalidArgument);
+  EXPECT_THROW(tree.commit(0, clearIn(h), 1.5), InvalidArgument);
+}
+
+// With rewire_root (the default, as the original) the rest of the tree first moves under the
+// committed segment, the part that cannot under a copy of the old root: no node is lost.
+TEST(EsmTree, CommittingWithRootRewiringKeepsEveryNode) {
+  Hall h;
+  fillBox(h.map, Vec3(0, 0, 0), Vec3(10, 10, 3), VoxelState::kFree);
+  fillBox(h.map, Vec3(5.6, 0, 0), Vec3(6.0, 6.5, 3), VoxelState::kOccupied);
+  h.refresh();
+  EsmTree tree;
+  tree.reset(Vec3(5, 5, 1.5), 0.0);
+  std::mt19937_64 rng(4);
+  const auto evaluate = [](EsmNode& n) { n.gain = 1.0; };
+  for (int i = 0; i < 3000 && tree.size() < 80; ++i) tree.expand(rng, h.map.config().box_min_W, h.map.config().box_max_W, 1.5, clearIn(h), evaluate);
+  ASSERT_GE(tree.root().children.size(), 3u);
+  std::set<Key> before;
+  for (std::size_t i = 1; i < tree.size(); ++i) before.insert(keyOf(tree.node(static_cast<int>(i)).p_W));
+  const Vec3 old_root = tree.root().p_W;
+  const int child = tree.root().children.front();
+  const Vec3 new_root = tree.node(child).p_W;
+  tree.commit(child, clearIn(h), 1.5);
+  std::set<Key> after;
+  for (std::size_t i = 0; i < tree.size(); ++i) after.insert(keyOf(tree.node(static_cast<int>(i)).p_W));
+  after.erase(keyOf(old_root));  // the copy of the old root, if some could not move
+  EXPECT_EQ(after, before);
+  EXPECT_EQ(tree.root().p_W, new_root);
+  EXPECT_EQ(tree.root().gain, 0.0);
+  expectConsistent(tree);
+  for (std::size_t i = 1; i < tree.size(); ++i) {
+    const EsmNode& n = tree.node(static_cast<int>(i));
+    if (n.p_W == old_root) continue;  // the segment just flown, backwards
+    EXPECT_TRUE(tree.segmentClear(tree.node(n.parent).p_W, n.p_W, clearIn(h)));
+  }
 }
 
 TEST(EsmTree, SegmentsTheMapHasSinceBlockedAreDroppedWithTheirSubtrees) {
@@ -263,7 +298,7 @@ TEST(EsmPlanner, AnswersGrowthInFlightAndASegmentWhenIdleAndEndsWhenNothingIsLef
   fillBox(h.map, Vec3(8, 8, 0), Vec3(10, 10, 3), VoxelState::kUnknown);
   h.refresh();
   EsmIppPlannerConfig cfg;
-  cfg.esm.termination_tries = 2000;
+  cfg.esm.termination_iterations = 5;
   EsmIppPlanner planner(cfg);
   PlanningContext ctx = contextIn(h, Vec3(2, 2, 1.5));
   const PlanResult r = planner.plan(ctx);

@@ -90,6 +90,7 @@ void EsmTreeConfig::validate() const {
 EsmTree::EsmTree(const EsmTreeConfig& config) : config_(config) { config_.validate(); }
 
 void EsmTree::reset(const Vec3& root_W, double yaw_rad) {
+  check_local_ = true;
   nodes_.clear();
   EsmNode root;
   root.p_W = root_W;
@@ -145,12 +146,18 @@ int EsmTree::expand(std::mt19937_64& rng, const Vec3& box_min_W, const Vec3& box
                     const Traversable& ok, const Evaluate& evaluate) {
   if (nodes_.empty()) return -1;
   const Vec3 root = nodes_.front().p_W;
-  // Semilocal sampling: on the sphere around the root while it has few nodes near it.
-  std::size_t near_root = 0;
-  for (std::size_t i = 1; i < nodes_.size() && near_root < config_.semilocal_count; ++i)
-    if ((nodes_[i].p_W - root).norm() <= config_.semilocal_radius_m + 1e-6) ++near_root;  // on the sphere counts
+  // Semilocal sampling: after the root changed, when fewer than semilocal_count nodes lie
+  // within semilocal_radius_m of it, the next semilocal_count samples lie on that sphere.
+  if (check_local_) {
+    check_local_ = false;
+    std::size_t near_root = 0;
+    for (std::size_t i = 1; i < nodes_.size() && near_root < config_.semilocal_count; ++i)
+      if ((nodes_[i].p_W - root).norm() <= config_.semilocal_radius_m + 1e-6) ++near_root;  // on the sphere counts
+    local_left_ = near_root < config_.semilocal_count ? config_.semilocal_count : 0;
+  }
   Vec3 s;
-  if (near_root < config_.semilocal_count) {
+  if (local_left_ > 0) {
+    --local_left_;
     s = root + config_.semilocal_radius_m * randomDirection(rng);
   } else {
     const double D = (box_max_W - box_min_W).norm();
@@ -317,24 +324,89 @@ int EsmTree::selectNext(std::mt19937_64& rng) const {
   return ties[static_cast<std::size_t>(uniformBelow(rng, ties.size()))];
 }
 
-void EsmTree::commit(int child) {
-  if (child <= 0 || static_cast<std::size_t>(child) >= nodes_.size()) throw InvalidArgument("esm tree: commit of a node that is not a child of the root");
+void EsmTree::commit(int child, const Traversable& ok, double v_max) {
+  if (child <= 0 || static_cast<std::size_t>(child) >= nodes_.size() || nodes_[static_cast<std::size_t>(child)].parent != 0)
+    throw InvalidArgument("esm tree: commit of a node that is not a child of the root");
+  const double inv_v = 1.0 / std::max(v_max, 1e-3);
   std::vector<char> keep(nodes_.size(), 0);
-  std::vector<int> todo{child};
-  while (!todo.empty()) {
-    const int k = todo.back();
-    todo.pop_back();
-    keep[static_cast<std::size_t>(k)] = 1;
-    for (int c : nodes_[static_cast<std::size_t>(k)].children) todo.push_back(c);
+  auto mark = [&](int from) {
+    std::vector<int> todo{from};
+    while (!todo.empty()) {
+      const int k = todo.back();
+      todo.pop_back();
+      keep[static_cast<std::size_t>(k)] = 1;
+      for (int c : nodes_[static_cast<std::size_t>(k)].children) todo.push_back(c);
+    }
+  };
+  // The committed node is the root from now on: costs and gain sums from it (it counts none).
+  auto& root_children = nodes_.front().children;
+  root_children.erase(std::remove(root_children.begin(), root_children.end(), child), root_children.end());
+  {
+    EsmNode& r = nodes_[static_cast<std::size_t>(child)];
+    r.parent = -1;
+    r.gain = 0.0;
+    r.segment_cost_s = 0.0;
+    r.cost_s = 0.0;
+    r.gain_sum = 0.0;
+    r.value = 0.0;
   }
+  updateSubtree(child);
+  mark(child);
+  if (config_.rewire_root) {
+    std::vector<int> pending = nodes_.front().children;
+    for (bool moved = true; moved && !pending.empty();) {
+      moved = false;
+      for (auto it = pending.begin(); it != pending.end();) {
+        const Vec3 c = nodes_[static_cast<std::size_t>(*it)].p_W;
+        std::vector<std::pair<double, int>> near;
+        for (std::size_t i = 0; i < nodes_.size(); ++i) {
+          if (!keep[i]) continue;
+          const double d = (nodes_[i].p_W - c).norm();
+          if (d <= config_.max_rewire_range_m) near.emplace_back(d, static_cast<int>(i));
+        }
+        std::sort(near.begin(), near.end());
+        if (near.size() > config_.n_neighbors) near.resize(config_.n_neighbors);
+        int best = -1;
+        double best_cost = std::numeric_limits<double>::infinity();
+        for (const auto& [d, m] : near) {
+          const double cost = nodes_[static_cast<std::size_t>(m)].cost_s + d * inv_v;
+          if (cost < best_cost && segmentClear(nodes_[static_cast<std::size_t>(m)].p_W, c, ok)) {
+            best = m;
+            best_cost = cost;
+          }
+        }
+        if (best < 0) {
+          ++it;
+          continue;
+        }
+        attach(*it, best, (c - nodes_[static_cast<std::size_t>(best)].p_W).norm() * inv_v);
+        updateSubtree(*it);
+        mark(*it);
+        it = pending.erase(it);
+        moved = true;
+      }
+    }
+    if (!pending.empty()) {
+      // The rest hangs under the old root, put back as a child of the new one (the segment
+      // just flown, backwards).
+      EsmNode back;
+      back.p_W = nodes_.front().p_W;
+      back.yaw_rad = nodes_.front().yaw_rad;
+      back.evaluated_version = nodes_.front().evaluated_version;
+      nodes_.push_back(back);
+      keep.push_back(1);
+      const int b = static_cast<int>(nodes_.size()) - 1;
+      attach(b, child, (back.p_W - nodes_[static_cast<std::size_t>(child)].p_W).norm() * inv_v);
+      for (int q : pending) {
+        attach(q, b, (nodes_[static_cast<std::size_t>(q)].p_W - back.p_W).norm() * inv_v);
+        mark(q);
+      }
+      updateSubtree(b);
+    }
+  }
+  keep[0] = 0;  // the old root
   compact(keep, child);
-  EsmNode& root = nodes_.front();
-  root.gain = 0.0;
-  root.segment_cost_s = 0.0;
-  root.cost_s = 0.0;
-  root.gain_sum = 0.0;
-  root.value = 0.0;
-  updateSubtree(0);
+  check_local_ = true;
 }
 
 // ---- the planner loop --------------------------------------------------------------------------
@@ -348,7 +420,7 @@ void EsmPlannerConfig::validate() const {
   requireInRange(who, "grow_period_s", grow_period_s, 1e-3, 10.0, "s");
   requireInRange(who, "update_range_m", update_range_m, 0.0, 100.0, "m (0: everywhere)");
   requireInRange(who, "max_reevaluations", static_cast<double>(max_reevaluations), 0.0, 1e6, "");
-  requireInRange(who, "termination_tries", static_cast<double>(termination_tries), 1.0, 1e8, "");
+  requireInRange(who, "termination_iterations", static_cast<double>(termination_iterations), 1.0, 1e6, "");
   requireInRange(who, "stack_size", static_cast<double>(stack_size), 0.0, 1000.0, "");
   requireInRange(who, "rotate_rad", rotate_rad, 1e-3, kTwoPi, "rad");
   requireInRange(who, "clearing_radius_m", clearing_radius_m, 0.0, 10.0, "m");
@@ -358,7 +430,7 @@ const char* EsmPlannerConfig::keys() {
   return "max_extension_range_m, min_path_length_m, crop_margin_m, crop_min_length_m, max_density_range_m, n_neighbors, "
          "max_rewire_range_m, semilocal_count, semilocal_radius_m, n_directions, n_sections_fov, downsampling, ray_length_m, "
          "frontier_voxel_weight, new_voxel_weight, min_impact_factor, checking_distance_voxels, impact_reference_m, "
-         "expand_batch, maximum_tries, grow_period_s, update_range_m, max_reevaluations, termination_tries, stack_size, "
+         "expand_batch, maximum_tries, grow_period_s, update_range_m, max_reevaluations, termination_iterations, rewire_root, stack_size, "
          "rotate_rad, clearing_radius_m";
 }
 
@@ -393,7 +465,8 @@ bool EsmPlannerConfig::parse(const std::string& who, const std::string& key, con
   else if (key == "grow_period_s") grow_period_s = num();
   else if (key == "update_range_m") update_range_m = num();
   else if (key == "max_reevaluations") max_reevaluations = count();
-  else if (key == "termination_tries") termination_tries = count();
+  else if (key == "termination_iterations") termination_iterations = count();
+  else if (key == "rewire_root") tree.rewire_root = parseSettingSwitch(who, key, value);
   else if (key == "stack_size") stack_size = count();
   else if (key == "rotate_rad") rotate_rad = num();
   else if (key == "clearing_radius_m") clearing_radius_m = num();
@@ -447,7 +520,6 @@ std::size_t EsmPlanner::grow(const PlanningContext& ctx, std::mt19937_64& rng) {
     if (redone >= config_.max_reevaluations || spent()) break;
     EsmNode& n = tree_.mutableNode(i);
     evaluate(n);
-    if (n.gain > 0.0) dry_tries_ = 0;
     ++redone;
   }
   if (redone) {
@@ -468,15 +540,11 @@ std::size_t EsmPlanner::grow(const PlanningContext& ctx, std::mt19937_64& rng) {
   for (std::size_t b = 0; b < config_.expand_batch && !spent(); ++b) {
     for (std::size_t t = 0; t < config_.maximum_tries; ++t) {
       const int idx = tree_.expand(rng, map.config().box_min_W, map.config().box_max_W, ctx.limits.v_max, ok, evaluate);
-      if (idx < 0) {
-        ++dry_tries_;
-        if (spent()) break;
-        continue;
+      if (idx >= 0) {
+        ++added;
+        break;
       }
-      ++added;
-      if (tree_.node(idx).gain > 0.0) dry_tries_ = 0;
-      else ++dry_tries_;
-      break;
+      if (spent()) break;
     }
   }
   return added;
@@ -557,11 +625,12 @@ PlanResult EsmPlanner::plan(const PlanningContext& ctx) {
   tree_.computeValues();
   bool any_gain = false;
   for (std::size_t i = 1; i < tree_.size() && !any_gain; ++i) any_gain = tree_.node(static_cast<int>(i)).gain > 0.0;
-  if (!any_gain && dry_tries_ >= config_.termination_tries) {
+  quiet_iterations_ = any_gain ? 0 : quiet_iterations_ + 1;
+  if (quiet_iterations_ >= config_.termination_iterations) {
     result.status = PlanResult::Status::kExplorationComplete;
     result.goals_considered = tree_.size();
-    result.reason = "no node of the tree (" + std::to_string(tree_.size()) + ") sees anything, and " +
-                    std::to_string(dry_tries_) + " samples in a row added none that does";
+    result.reason = "no node of the tree (" + std::to_string(tree_.size()) + ") has seen anything for " +
+                    std::to_string(quiet_iterations_) + " iterations in a row";
     return result;
   }
   for (int attempt = 0; attempt < 4; ++attempt) {
@@ -597,7 +666,7 @@ PlanResult EsmPlanner::plan(const PlanningContext& ctx) {
     result.reason = os.str();
     stack_.push_back(p0);
     if (stack_.size() > config_.stack_size) stack_.erase(stack_.begin());
-    tree_.commit(child);
+    tree_.commit(child, ok, ctx.limits.v_max);
     return result;
   }
   result.status = PlanResult::Status::kFailed;

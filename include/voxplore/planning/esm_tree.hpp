@@ -3,9 +3,10 @@
 // straight segments kept from iteration to iteration and grown online from the committed
 // segment's end, and the planner loop ESM_IPP and ESM_Recon share (EsmPlanner).
 //
-// Growing (the original's "semilocal" sampling): while fewer than semilocal_count nodes lie
-// within semilocal_radius_m of the root, a sample is drawn on that sphere around it; else
-// uniformly in the root ± the map box's diagonal. The sample is joined to its nearest node,
+// Growing (the original's "semilocal" sampling): when the root changes and fewer than
+// semilocal_count nodes lie within semilocal_radius_m of it, the next semilocal_count samples
+// are drawn on that sphere around it; the others uniformly in the root ± the map box's
+// diagonal. The sample is joined to its nearest node,
 // shortened to max_extension_range_m, cut crop_margin_m before the first point that is not
 // traversable, and dropped if the rest is at most crop_min_length_m or lies within
 // max_density_range_m of a node. Its parent is then the neighbour (n_neighbors nearest within
@@ -41,6 +42,12 @@ struct EsmTreeConfig {
   std::size_t semilocal_count = 10;    ///< [0, 1000]
   double semilocal_radius_m = 1.5;     ///< (0, 50] m
   double check_step_m = 0.05;          ///< segments checked this often, (0, 1] m
+  /// On a commit, the old root's other children move (with their subtrees) under the node of
+  /// the committed subtree that gives them the least cost (n_neighbors nearest within
+  /// max_rewire_range_m, clear segment), as often as one more can; those that cannot hang
+  /// under a copy of the old root put back as a child of the new one (the original's
+  /// rewire_root and reinsert_root). Off: the committed subtree alone is kept.
+  bool rewire_root = true;
   void validate() const;
 };
 
@@ -87,8 +94,9 @@ class EsmTree {
   void computeValues();
   /// The root's child of best value (computeValues first); -1 if the root has none.
   int selectNext(std::mt19937_64& rng) const;
-  /// The child becomes the root; only its subtree is kept (indices change: the new root is 0).
-  void commit(int child);
+  /// The child becomes the root (index 0) and its subtree is kept: with rewire_root, after
+  /// the rest of the tree has been moved into it (`ok` checks the new segments).
+  void commit(int child, const Traversable& ok, double v_max);
   /// Drops node i and its subtree (not the root).
   void remove(int i);
   /// Whether the straight segment a→b is traversable (the first check step excepted when
@@ -103,6 +111,8 @@ class EsmTree {
 
   EsmTreeConfig config_;
   std::vector<EsmNode> nodes_;
+  bool check_local_ = true;     ///< the root changed: decide on semilocal samples
+  std::size_t local_left_ = 0;  ///< semilocal samples still to draw
 };
 
 /// Settings of both ESM planners: the tree, the gain, and the loop's own.
@@ -120,9 +130,10 @@ struct EsmPlannerConfig {
   /// them since (the original's update_range); 0: everywhere. [0, 100] m.
   double update_range_m = 3.0;
   std::size_t max_reevaluations = 100;  ///< per iteration, nearest first, [0, 1e6]
-  /// Exploration is complete when no node has gain and this many samples in a row added no
-  /// node with gain (the original never ends: FLYBO ran it to the time budget). [1, 1e8]
-  std::size_t termination_tries = 3000;
+  /// Exploration is complete when, this many idle iterations in a row, no node of the tree
+  /// has gain after it grew (the original never ends: FLYBO ran it to the time budget).
+  /// [1, 1e6]
+  std::size_t termination_iterations = 10;
   /// The back tracker (RotateReverse): a root without children flies the last segments back,
   /// turned by π (at most stack_size of them), else turns on the spot by this much.
   std::size_t stack_size = 10;          ///< [0, 1000]
@@ -158,7 +169,7 @@ class EsmPlanner : public ExplorationPlanner {
   EsmPlannerConfig config_;
   EsmTree tree_;
   EsmGain gain_;
-  std::size_t dry_tries_ = 0;        ///< samples in a row that added no node with gain
+  std::size_t quiet_iterations_ = 0; ///< idle iterations in a row with no node of gain
   std::vector<Vec3> stack_;          ///< segment starts flown, newest last (the back tracker's)
 };
 
