@@ -301,16 +301,15 @@ TEST(ExplorationRun, ClassicAndRapidExploreTheRoomWithoutCollision) {
   }
 }
 
-// ESM_IPP ends when its tree sees nothing more; ESM_Recon (which, like the original, has no
-// end) flies the room's whole budget.
+// Both fly the room's whole budget: like the original, neither ends while some node of its
+// tree still sees a few unknown voxels (ESM_IPP's end when none does is
+// EsmPlanner.AnswersGrowthInFlightAndASegmentWhenIdleAndEndsWhenNothingIsLeft).
 TEST(ExplorationRun, EsmIppAndEsmReconExploreTheRoomWithoutCollision) {
   for (const char* planner : {"esm_ipp", "esm_recon"}) {
     SCOPED_TRACE(planner);
     const ExplorationRunResult r = flyTheRoom(planner);
     EXPECT_GT(r.requests_in_flight, 10u);  // the tree grows while each segment is flown
-    if (std::string(planner) == "esm_ipp") {
-      EXPECT_EQ(r.end_reason, "exploration complete");
-    }
+    EXPECT_GE(r.iterations, 30u);
   }
 }
 

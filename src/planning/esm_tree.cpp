@@ -496,31 +496,45 @@ std::size_t EsmPlanner::grow(const PlanningContext& ctx, std::mt19937_64& rng) {
     n.evaluated_version = version;
   };
   // Stale gains near the vehicle: the map changed within a ray's length of the node since its
-  // gain was computed (one region per version, shared by the nodes of that version).
+  // gain was computed (one region per version, shared by the nodes of that version). When
+  // nothing near has gain any more, the stale gains farther out too (decisions.md, "ESM").
   const double reach = (gain_.config().ray_length_m > 0.0 ? gain_.config().ray_length_m : ctx.camera.d_max_m) + map.resolution();
   std::map<std::uint64_t, IndexBox> changed;
-  std::vector<std::pair<double, int>> stale;
-  for (std::size_t i = 1; i < tree_.size(); ++i) {
-    const EsmNode& n = tree_.node(static_cast<int>(i));
-    if (n.evaluated_version >= version) continue;
-    const double d = (n.p_W - ctx.p_W).norm();
-    if (config_.update_range_m > 0.0 && d > config_.update_range_m) continue;
-    auto it = changed.find(n.evaluated_version);
-    if (it == changed.end()) it = changed.emplace(n.evaluated_version, map.changedRegionSince(n.evaluated_version)).first;
-    const IndexBox& box = it->second;
-    if (box.empty()) continue;
-    const Vec3 lo = map.origin_W() + box.min.cast<double>() * map.resolution();
-    const Vec3 hi = map.origin_W() + box.max.cast<double>() * map.resolution();
-    if ((n.p_W.cwiseMax(lo).cwiseMin(hi) - n.p_W).norm() > reach) continue;
-    stale.emplace_back(d, static_cast<int>(i));
-  }
-  std::sort(stale.begin(), stale.end());
+  auto staleWithin = [&](double range) {
+    std::vector<std::pair<double, int>> stale;
+    for (std::size_t i = 1; i < tree_.size(); ++i) {
+      const EsmNode& n = tree_.node(static_cast<int>(i));
+      if (n.evaluated_version >= version) continue;
+      const double d = (n.p_W - ctx.p_W).norm();
+      if (range > 0.0 && d > range) continue;
+      auto it = changed.find(n.evaluated_version);
+      if (it == changed.end()) it = changed.emplace(n.evaluated_version, map.changedRegionSince(n.evaluated_version)).first;
+      const IndexBox& box = it->second;
+      if (box.empty()) continue;
+      const Vec3 lo = map.origin_W() + box.min.cast<double>() * map.resolution();
+      const Vec3 hi = map.origin_W() + box.max.cast<double>() * map.resolution();
+      if ((n.p_W.cwiseMax(lo).cwiseMin(hi) - n.p_W).norm() > reach) continue;
+      stale.emplace_back(d, static_cast<int>(i));
+    }
+    std::sort(stale.begin(), stale.end());
+    return stale;
+  };
   std::size_t redone = 0;
-  for (const auto& [d, i] : stale) {
-    if (redone >= config_.max_reevaluations || spent()) break;
-    EsmNode& n = tree_.mutableNode(i);
-    evaluate(n);
-    ++redone;
+  auto redo = [&](const std::vector<std::pair<double, int>>& stale) {
+    for (const auto& [d, i] : stale) {
+      if (redone >= config_.max_reevaluations || spent()) break;
+      evaluate(tree_.mutableNode(i));
+      ++redone;
+    }
+  };
+  redo(staleWithin(config_.update_range_m));
+  if (config_.update_range_m > 0.0) {
+    bool near_gain = false;
+    for (std::size_t i = 1; i < tree_.size() && !near_gain; ++i) {
+      const EsmNode& n = tree_.node(static_cast<int>(i));
+      near_gain = n.gain > 0.0 && (n.p_W - ctx.p_W).norm() <= config_.update_range_m;
+    }
+    if (!near_gain) redo(staleWithin(0.0));
   }
   if (redone) {
     // Gains changed: the sums along the paths follow (walked from the root: a rewired node
