@@ -20,12 +20,6 @@ Mat3 yawRotation(double yaw) {
   return R;
 }
 
-bool sameCamera(const CameraConfig& a, const CameraConfig& b) {
-  return a.width_px == b.width_px && a.height_px == b.height_px && a.fx_px == b.fx_px && a.fy_px == b.fy_px &&
-         a.cx_px == b.cx_px && a.cy_px == b.cy_px && a.d_min_m == b.d_min_m && a.d_max_m == b.d_max_m &&
-         a.distortion.isZero() == b.distortion.isZero() && a.T_BC.matrix() == b.T_BC.matrix();
-}
-
 }  // namespace
 
 void EsmGainConfig::validate() const {
@@ -43,7 +37,7 @@ void EsmGainConfig::validate() const {
 EsmGain::EsmGain(const EsmGainConfig& config) : config_(config) { config_.validate(); }
 
 void EsmGain::prepare(const OccupancyMap& map, const CameraConfig& camera) {
-  if (prepared_ && resolution_m_ == map.resolution() && sameCamera(camera_, camera)) return;
+  if (prepared_ && resolution_m_ == map.resolution() && camera_.sameGeometry(camera)) return;
   camera.validate();
   const PinholeCamera cam(camera);
   camera_ = camera;

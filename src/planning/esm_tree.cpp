@@ -536,20 +536,7 @@ std::size_t EsmPlanner::grow(const PlanningContext& ctx, std::mt19937_64& rng) {
     }
     if (!near_gain) redo(staleWithin(0.0));
   }
-  if (redone) {
-    // Gains changed: the sums along the paths follow (walked from the root: a rewired node
-    // may be stored before its parent).
-    std::vector<int> todo{0};
-    while (!todo.empty()) {
-      const int k = todo.back();
-      todo.pop_back();
-      for (int c : tree_.node(k).children) {
-        EsmNode& ch = tree_.mutableNode(c);
-        ch.gain_sum = tree_.node(k).gain_sum + ch.gain;
-        todo.push_back(c);
-      }
-    }
-  }
+  if (redone) tree_.updateSubtree(0);  // gains changed: the sums along the paths follow
   std::size_t added = 0;
   for (std::size_t b = 0; b < config_.expand_batch && !spent(); ++b) {
     for (std::size_t t = 0; t < config_.maximum_tries; ++t) {

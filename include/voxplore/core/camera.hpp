@@ -64,6 +64,14 @@ struct CameraConfig {
   double fovVerticalRad() const;
   /// True for a camera made by fromFieldOfView whose intrinsics are still those of eq. 3.1.
   bool isFieldOfViewPreset() const;
+  /// Same image, intrinsics, range, distortion and mount: what a ray table made for one
+  /// serves the other (planners cache theirs on it).
+  bool sameGeometry(const CameraConfig& o) const {
+    return width_px == o.width_px && height_px == o.height_px && fx_px == o.fx_px && fy_px == o.fy_px && cx_px == o.cx_px &&
+           cy_px == o.cy_px && d_min_m == o.d_min_m && d_max_m == o.d_max_m && distortion.k1 == o.distortion.k1 &&
+           distortion.k2 == o.distortion.k2 && distortion.p1 == o.distortion.p1 && distortion.p2 == o.distortion.p2 &&
+           distortion.k3 == o.distortion.k3 && T_BC.matrix() == o.T_BC.matrix();
+  }
 
   /// Thesis eq. 3.1: r_v = r_h tan(fov_v/2) / tan(fov_h/2) rounded to whole rows,
   /// f = r_v / (2 tan(fov_v/2)), principal point at (r_h/2, r_v/2), square pixels. Throws

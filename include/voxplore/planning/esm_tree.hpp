@@ -99,13 +99,14 @@ class EsmTree {
   void commit(int child, const Traversable& ok, double v_max);
   /// Drops node i and its subtree (not the root).
   void remove(int i);
+  /// Costs and gain sums below node i from i's (after gains changed: updateSubtree(0)).
+  void updateSubtree(int i);
   /// Whether the straight segment a→b is traversable (the first check step excepted when
   /// `skip_start`: a root the vehicle is already too close to an obstacle at).
   bool segmentClear(const Vec3& a, const Vec3& b, const Traversable& ok, bool skip_start = false) const;
 
  private:
   void attach(int child, int parent, double segment_cost_s);
-  void updateSubtree(int i);  ///< costs and gain sums below i from i's
   bool isAncestor(int a, int of) const;
   void compact(const std::vector<char>& keep, int new_root);
 

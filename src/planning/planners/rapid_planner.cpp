@@ -15,12 +15,6 @@ namespace {
 
 constexpr const char* kWho = "rapid planner";
 
-bool sameCamera(const CameraConfig& a, const CameraConfig& b) {
-  return a.width_px == b.width_px && a.height_px == b.height_px && a.fx_px == b.fx_px && a.fy_px == b.fy_px &&
-         a.cx_px == b.cx_px && a.cy_px == b.cy_px && a.d_min_m == b.d_min_m && a.d_max_m == b.d_max_m &&
-         a.distortion.isZero() == b.distortion.isZero() && a.T_BC.matrix() == b.T_BC.matrix();
-}
-
 }  // namespace
 
 RapidPlannerConfig RapidPlannerConfig::fromParams(const PlannerParams& params) {
@@ -71,7 +65,7 @@ std::vector<RapidCandidate> RapidPlanner::candidates(const PlanningContext& ctx,
   const double yaw_rad = start.yaw;
   const OccupancyMap& map = *ctx.map;
   const DistanceField& field = *ctx.distance_field;
-  if (!camera_ || !sameCamera(camera_config_, ctx.camera)) {
+  if (!camera_ || !camera_config_.sameGeometry(ctx.camera)) {
     camera_ = std::make_unique<PinholeCamera>(ctx.camera);
     camera_config_ = ctx.camera;
   }
