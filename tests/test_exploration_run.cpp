@@ -264,8 +264,8 @@ TEST(ExplorationRun, TheNmpcFliesTheRoomThroughTheAttitudeLoop) {
 namespace {
 
 /// A deterministic run of `planner` in the small room (no reconstruction), with its figures
-/// printed and the room's common expectations checked: no collision, 90 % coverage.
-ExplorationRunResult flyTheRoom(const char* planner) {
+/// printed and the room's common expectations checked: no collision, min_coverage.
+ExplorationRunResult flyTheRoom(const char* planner, double min_coverage = 0.90) {
   const Room room = smallRoom();
   const ObservableVolume obs = computeObservableVolume(room.scene, room.mesh, room.scene.resolution_m);
   ExplorationRunConfig cfg = deterministicConfig(1);
@@ -279,7 +279,7 @@ ExplorationRunResult flyTheRoom(const char* planner) {
               static_cast<unsigned long long>(r.requests_in_flight), static_cast<unsigned long long>(r.handovers),
               static_cast<unsigned long long>(r.late_plans));
   EXPECT_EQ(r.collisions, 0u) << "at " << r.collision_p_W.transpose() << ", t = " << r.collision_t_s;
-  EXPECT_GE(r.coverage, 0.90);
+  EXPECT_GE(r.coverage, min_coverage);
   return r;
 }
 
@@ -311,6 +311,23 @@ TEST(ExplorationRun, EsmIppAndEsmReconExploreTheRoomWithoutCollision) {
     EXPECT_GT(r.requests_in_flight, 10u);  // the tree grows while each segment is flown
     EXPECT_GE(r.iterations, 30u);
   }
+}
+
+// NBVP on its OctoMap, fed beside the flight by the modelled mapping thread (the issue's
+// 80 % for the baselines that end on their own: NBVP's termination is premature by design).
+TEST(ExplorationRun, NbvpExploresTheRoomWithoutCollision) {
+  const ExplorationRunResult r = flyTheRoom("nbvp", 0.80);
+  EXPECT_EQ(r.requests_in_flight, 0u);  // it plans when idle, one edge at a time
+  EXPECT_GE(r.iterations, 5u);           // an edge of at most 1 m and a turn to its random yaw each
+  double offered = -1, taken = -1, dropped = -1;
+  for (const auto& kv : r.planner_stats) {
+    if (kv.first == "octomap_frames_offered") offered = kv.second;
+    if (kv.first == "octomap_frames_taken") taken = kv.second;
+    if (kv.first == "octomap_frames_dropped") dropped = kv.second;
+  }
+  EXPECT_EQ(offered, static_cast<double>(r.depth_frames));
+  EXPECT_EQ(taken + dropped, offered);
+  EXPECT_GT(taken, 0.0);
 }
 
 TEST(ExplorationRun, TheFullMissionTakesOffExploresReturnsAndLands) {

@@ -207,6 +207,14 @@ std::size_t OnboardCore::mapStep(TimeNs t) {
         }
         newest_integrated_ = std::max(newest_integrated_, p.frame.stamp_ns);
         integrated = true;
+        // Planners with a map of their own (NBVP, AEP) take the frame too; one that is
+        // planning meanwhile drops it (its mapping is busy).
+        DepthObservation obs;
+        obs.depth_m = &p.frame.depth_m;
+        obs.camera = &camera_;
+        obs.T_WC = T_WC;
+        obs.t_s = 1e-9 * static_cast<double>(p.frame.stamp_ns);
+        planner_->observe(obs);
         if (view_) {
           std::lock_guard<std::mutex> v(view_mutex_);
           view_->onDepth(p.frame.stamp_ns, p.frame.depth_m);

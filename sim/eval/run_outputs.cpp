@@ -73,6 +73,12 @@ std::string summaryJson(const ExplorationRunResult& r) {
     o << "  \"late_plans\": " << r.late_plans << ",\n";
     o << "  \"refused_handovers\": " << r.refused_handovers << ",\n";
   }
+  if (!r.planner_stats.empty()) {
+    o << "  \"planner_stats\": {";
+    for (std::size_t i = 0; i < r.planner_stats.size(); ++i)
+      o << (i ? ", \"" : "\"") << r.planner_stats[i].first << "\": " << num(r.planner_stats[i].second);
+    o << "},\n";
+  }
   o << "  \"collisions\": " << r.collisions;
   if (r.collisions > 0) {
     o << ",\n  \"first_collision\": {\"t_s\": " << num(r.collision_t_s) << ", \"p_W\": [" << num(r.collision_p_W.x())

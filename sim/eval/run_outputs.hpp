@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sim/eval/recon_metrics.hpp"
@@ -88,6 +89,8 @@ struct ExplorationRunResult {
   long long frontiers_at_end = -1;
   long long reachable_frontiers_at_end = -1;
   double planning_compute_s = 0.0;   ///< measured wall time of every plan() call
+  /// The planner's own figures (ExplorationPlanner::statistics()), e.g. its map's dropped frames.
+  std::vector<std::pair<std::string, double>> planner_stats;
   double wall_time_s = 0.0;
   double real_time_factor = 0.0;     ///< sim_duration / wall_time
 

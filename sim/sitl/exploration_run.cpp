@@ -453,6 +453,16 @@ struct ExplorationRun::Impl {
         ++result.depth_frames;
         result.depth_pixels_out_of_range += depth_noise.lastOutOfRange();
         mapper.integrate(noisy, T_WB_est * T_BC);
+        if (!link) {
+          // Planners with a map of their own (NBVP, AEP) take the same frame.
+          DepthObservation obs;
+          obs.depth_m = &noisy;
+          obs.camera = &camera;
+          obs.T_WC = T_WB_est * T_BC;
+          obs.t_s = static_cast<double>(k) * dt;
+          obs.deterministic = cfg.deterministic;
+          planner->observe(obs);
+        }
         if (link) link->sendDepth(link_t0 + t, noisy, camera.config());
         if (view) view->onDepth(t, noisy);
         if (supervisor) supervisor->onDepth(t);
@@ -614,6 +624,7 @@ struct ExplorationRun::Impl {
     result.late_plans = explored.latePlans();
     result.refused_handovers = explored.refusedHandovers();
     result.controller_fallbacks = controller->fallbacks();
+    if (planner) result.planner_stats = planner->statistics();
     if (scoring) {
       // The map's truth for RMSE is the scene mesh (eq. 3.10); recall etc. use the ground truth.
       result.reconstruction = scoreReconstruction(recon.surfacePoints(), *ground_truth_index, scene_mesh);

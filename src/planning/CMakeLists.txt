@@ -15,6 +15,8 @@ add_library(voxplore_planning
   esm_tree.cpp
   planners/esm_ipp_planner.cpp
   planners/esm_recon_planner.cpp
+  octomap_view.cpp
+  planners/nbvp_planner.cpp
 )
 add_library(voxplore::planning ALIAS voxplore_planning)
 set_target_properties(voxplore_planning PROPERTIES EXPORT_NAME planning OUTPUT_NAME voxplore_planning)
@@ -27,5 +29,8 @@ target_include_directories(voxplore_planning PUBLIC
 find_package(ompl REQUIRED)
 find_library(VOXPLORE_OMPL_LIBRARY NAMES ompl HINTS ${OMPL_LIBRARY_DIRS} REQUIRED)
 target_include_directories(voxplore_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_link_libraries(voxplore_planning PUBLIC voxplore::core voxplore::lattice PRIVATE ${VOXPLORE_OMPL_LIBRARY})
+# OctoMap (NBVP and AEP's map) stays private as well: no OctoMap header is public.
+find_package(octomap REQUIRED)
+target_include_directories(voxplore_planning SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(voxplore_planning PUBLIC voxplore::core voxplore::lattice PRIVATE ${VOXPLORE_OMPL_LIBRARY} ${OCTOMAP_LIBRARIES})
 voxplore_set_warnings(voxplore_planning)

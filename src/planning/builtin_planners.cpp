@@ -7,6 +7,7 @@
 #include "voxplore/planning/planners/classic_planner.hpp"
 #include "voxplore/planning/planners/esm_ipp_planner.hpp"
 #include "voxplore/planning/planners/esm_recon_planner.hpp"
+#include "voxplore/planning/planners/nbvp_planner.hpp"
 #include "voxplore/planning/planners/rapid_planner.hpp"
 #include "voxplore/planning/planners/splat_planner.hpp"
 
@@ -35,6 +36,9 @@ const std::vector<BuiltinPlanner>& builtins() {
        }},
       {"esm_recon", [](const PlannerParams& p) -> std::unique_ptr<ExplorationPlanner> {
          return std::make_unique<EsmReconPlanner>(EsmReconPlannerConfig::fromParams(p));
+       }},
+      {"nbvp", [](const PlannerParams& p) -> std::unique_ptr<ExplorationPlanner> {
+         return std::make_unique<NbvpPlanner>(NbvpPlannerConfig::fromParams(p));
        }},
   };
   return list;

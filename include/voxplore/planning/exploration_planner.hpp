@@ -11,9 +11,11 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "voxplore/core/camera.hpp"
+#include "voxplore/core/depth_image.hpp"
 #include "voxplore/core/distance_field.hpp"
 #include "voxplore/core/occupancy_map.hpp"
 #include "voxplore/planning/min_snap_trajectory.hpp"
@@ -116,6 +118,16 @@ struct PlanResult {
   FrontierCounts frontiers;               ///< what is left to explore
 };
 
+/// A depth frame as the mapping receives it, for planners that keep a map of their own (NBVP
+/// and AEP keep an OctoMap, as their public code does).
+struct DepthObservation {
+  const DepthImage* depth_m = nullptr;     ///< z-depth per pixel
+  const PinholeCamera* camera = nullptr;   ///< the frame's camera
+  Transform T_WC = Transform::Identity();  ///< camera pose (the estimate the mapping uses)
+  double t_s = 0.0;                        ///< time of the frame (simulated time in the simulator)
+  bool deterministic = false;              ///< model compute costs instead of measuring them
+};
+
 class ExplorationPlanner {
  public:
   virtual ~ExplorationPlanner() = default;
@@ -123,6 +135,13 @@ class ExplorationPlanner {
   /// One iteration. Planning failures are results, not exceptions; only a malformed context
   /// throws (InvalidArgument).
   virtual PlanResult plan(const PlanningContext& context) = 0;
+  /// Every depth frame, as it arrives (from the mapping's thread on the drone, possibly while
+  /// plan() runs). Planners with a map of their own take them; the others ignore them. Never
+  /// throws.
+  virtual void observe(const DepthObservation& /*frame*/) {}
+  /// Figures of the planner's own by name (summary.json "planner_stats"), e.g. the frames
+  /// its mapping dropped.
+  virtual std::vector<std::pair<std::string, double>> statistics() const { return {}; }
 };
 
 /// Planner settings as key → value text, parsed and validated by each planner (errors name
