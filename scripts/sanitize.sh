@@ -44,5 +44,5 @@ export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # The closed-loop flights of the suite (a minute or more each here, under the sanitizers) stay out:
 # the normal suite flies them; the planners' code they run is covered here by their unit suites.
-long='^ExplorationRun\.(EveryRoomOfATwoStoreyBuildingIsEnteredAndTheThesisPlannerStopsEarly|ShortDeterministicRunReplaysExploresTheRoomAndWritesItsOutputs|TheNmpcFliesTheRoomThroughTheAttitudeLoop|TheNmpcExploresTheMazeWithoutCollision|ACameraMountedForwardAndTiltedDownStillExploresTheRoom|TheFullMissionTakesOffExploresReturnsAndLands|ClassicAndRapidExploreTheRoomWithoutCollision|EsmIppAndEsmReconExploreTheRoomWithoutCollision|NbvpExploresTheRoomWithoutCollision)$'
+long='^ExplorationRun\.(EveryRoomOfATwoStoreyBuildingIsEnteredAndTheThesisPlannerStopsEarly|ShortDeterministicRunReplaysExploresTheRoomAndWritesItsOutputs|TheNmpcFliesTheRoomThroughTheAttitudeLoop|TheNmpcExploresTheMazeWithoutCollision|ACameraMountedForwardAndTiltedDownStillExploresTheRoom|TheFullMissionTakesOffExploresReturnsAndLands|ClassicAndRapidExploreTheRoomWithoutCollision|EsmIppAndEsmReconExploreTheRoomWithoutCollision|NbvpAndAepExploreTheRoomWithoutCollision)$'
 ctest --test-dir build-asan -L unit -E "$long" --output-on-failure -j "$(nproc)"

@@ -111,6 +111,7 @@ voxplore_add_test(test_esm_tree voxplore::planning)
 voxplore_add_test(test_esm_gain voxplore::planning)
 voxplore_add_test(test_octomap_view voxplore::planning)
 voxplore_add_test(test_nbvp voxplore::planning)
+voxplore_add_test(test_aep voxplore::planning)
 voxplore_add_test(test_velocity_follower voxplore::planning)
 
 # Reconstruction and its metrics.
@@ -190,7 +191,7 @@ endfunction()
 set(sim_exe $<TARGET_FILE:voxplore-sim>)
 set(cli_out ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
 voxplore_cli_test(cli_unknown_scene fail "unknown scene .atlantis. .known: maze, offices_a" ${sim_exe} --scene atlantis --out ${cli_out}/x)
-voxplore_cli_test(cli_unknown_planner fail "unknown planner 'fuel'; known planners: classic, esm_ipp, esm_recon, nbvp, rapid, splat" ${sim_exe} --planner fuel --out ${cli_out}/x)
+voxplore_cli_test(cli_unknown_planner fail "unknown planner 'fuel'; known planners: aep, classic, esm_ipp, esm_recon, nbvp, rapid, splat" ${sim_exe} --planner fuel --out ${cli_out}/x)
 voxplore_cli_test(cli_negative_budget fail "--time-budget -5 is out of range; allowed: \\(0, 1e6\\]" ${sim_exe} --time-budget -5 --out ${cli_out}/x)
 voxplore_cli_test(cli_unwritable_out fail "cannot create the output folder '/proc/voxplore/run'.*pass a writable folder with --out" ${sim_exe} --out /proc/voxplore/run)
 voxplore_cli_test(cli_bad_config fail "no_such.yaml: cannot open the run config file" ${sim_exe} --config ${cli_out}/no_such.yaml --out ${cli_out}/x)
@@ -219,7 +220,7 @@ voxplore_cli_test(cli_huge_box_refused_under_ulimit fail "3037500000 voxels.*the
 voxplore_cli_test(cli_out_of_memory_is_an_error fail "error: out of memory"
                   sh -c "rm -rf \"$2\" && ulimit -v 500000 && VOXPLORE_CACHE_DIR=\"$2\" exec \"$0\" --deterministic --time-budget 5 --quiet --no-plot --out \"$1\""
                   ${sim_exe} ${cli_out}/oom ${CMAKE_CURRENT_BINARY_DIR}/cli_cache_oom)
-voxplore_cli_test(cli_list ok "scenes: maze, offices_a.*planners: classic, esm_ipp, esm_recon, nbvp, rapid, splat" ${sim_exe} --list)
+voxplore_cli_test(cli_list ok "scenes: maze, offices_a.*planners: aep, classic, esm_ipp, esm_recon, nbvp, rapid, splat" ${sim_exe} --list)
 # The identification flight writes its log; the fit reads it and writes a run config for the
 # NMPC; a malformed log is refused naming the line.
 voxplore_cli_test(cli_sysid_flight ok "identification flight .60 s, seed 2. logged to" ${sim_exe} --sysid-flight ${cli_out}/sysid.csv --seed 2)

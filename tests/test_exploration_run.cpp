@@ -265,11 +265,12 @@ namespace {
 
 /// A deterministic run of `planner` in the small room (no reconstruction), with its figures
 /// printed and the room's common expectations checked: no collision, min_coverage.
-ExplorationRunResult flyTheRoom(const char* planner, double min_coverage = 0.90) {
+ExplorationRunResult flyTheRoom(const char* planner, double min_coverage = 0.90, const PlannerParams& params = {}) {
   const Room room = smallRoom();
   const ObservableVolume obs = computeObservableVolume(room.scene, room.mesh, room.scene.resolution_m);
   ExplorationRunConfig cfg = deterministicConfig(1);
   cfg.planner = planner;
+  cfg.planner_params = params;
   cfg.reconstruction = false;
   ExplorationRun run(room.scene, room.mesh, cfg, obs, nullptr);
   const ExplorationRunResult r = run.run();
@@ -313,12 +314,8 @@ TEST(ExplorationRun, EsmIppAndEsmReconExploreTheRoomWithoutCollision) {
   }
 }
 
-// NBVP on its OctoMap, fed beside the flight by the modelled mapping thread (the issue's
-// 80 % for the baselines that end on their own: NBVP's termination is premature by design).
-TEST(ExplorationRun, NbvpExploresTheRoomWithoutCollision) {
-  const ExplorationRunResult r = flyTheRoom("nbvp", 0.80);
-  EXPECT_EQ(r.requests_in_flight, 0u);  // it plans when idle, one edge at a time
-  EXPECT_GE(r.iterations, 5u);           // an edge of at most 1 m and a turn to its random yaw each
+/// The figures of the planner's OctoMap thread: every depth frame offered, some dropped.
+void expectTheOctomapThreadRan(const ExplorationRunResult& r) {
   double offered = -1, taken = -1, dropped = -1;
   for (const auto& kv : r.planner_stats) {
     if (kv.first == "octomap_frames_offered") offered = kv.second;
@@ -328,6 +325,43 @@ TEST(ExplorationRun, NbvpExploresTheRoomWithoutCollision) {
   EXPECT_EQ(offered, static_cast<double>(r.depth_frames));
   EXPECT_EQ(taken + dropped, offered);
   EXPECT_GT(taken, 0.0);
+  EXPECT_GT(dropped, 0.0);  // the modelled update (0.005 s + 1 µs a point) is slower than 20 Hz
+}
+
+double plannerStat(const ExplorationRunResult& r, const std::string& key) {
+  for (const auto& kv : r.planner_stats)
+    if (kv.first == key) return kv.second;
+  return -1.0;
+}
+
+// NBVP and AEP on their OctoMaps, fed beside the flight by the modelled mapping thread (the
+// issue's 80 % for these baselines, whose own ends come early by design). AEP with its
+// defaults ends after its first iteration here: what the spin left unknown in this small
+// room is below its gain thresholds (25 and 16 m³, set for large scenes); with thresholds
+// for the room's scale it flies on, local edges and global paths over its cache.
+TEST(ExplorationRun, NbvpAndAepExploreTheRoomWithoutCollision) {
+  {
+    SCOPED_TRACE("nbvp");
+    const ExplorationRunResult r = flyTheRoom("nbvp", 0.80);
+    EXPECT_EQ(r.requests_in_flight, 0u);  // it plans when idle, one edge at a time
+    EXPECT_GE(r.iterations, 5u);          // an edge of at most 1 m and a turn to its random yaw each
+    expectTheOctomapThreadRan(r);
+  }
+  {
+    SCOPED_TRACE("aep");
+    const ExplorationRunResult r = flyTheRoom("aep", 0.80);
+    EXPECT_EQ(r.end_reason, "exploration complete");
+    expectTheOctomapThreadRan(r);
+  }
+  {
+    SCOPED_TRACE("aep, the room's thresholds");
+    const ExplorationRunResult r = flyTheRoom("aep", 0.95, {{"gain_zero", "2"}, {"frontier_gain", "1"}});
+    EXPECT_EQ(r.requests_in_flight, 0u);
+    EXPECT_GE(r.iterations, 5u);
+    EXPECT_GE(plannerStat(r, "aep_global_plans"), 1.0);
+    EXPECT_GT(plannerStat(r, "aep_estimated_gains"), 0.0);  // the GP answered for nodes near cached ones
+    expectTheOctomapThreadRan(r);
+  }
 }
 
 TEST(ExplorationRun, TheFullMissionTakesOffExploresReturnsAndLands) {

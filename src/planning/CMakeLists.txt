@@ -17,6 +17,7 @@ add_library(voxplore_planning
   planners/esm_recon_planner.cpp
   octomap_view.cpp
   planners/nbvp_planner.cpp
+  planners/aep_planner.cpp
 )
 add_library(voxplore::planning ALIAS voxplore_planning)
 set_target_properties(voxplore_planning PROPERTIES EXPORT_NAME planning OUTPUT_NAME voxplore_planning)

@@ -4,6 +4,7 @@
 #include <mutex>
 
 #include "voxplore/planning/exploration_planner.hpp"
+#include "voxplore/planning/planners/aep_planner.hpp"
 #include "voxplore/planning/planners/classic_planner.hpp"
 #include "voxplore/planning/planners/esm_ipp_planner.hpp"
 #include "voxplore/planning/planners/esm_recon_planner.hpp"
@@ -36,6 +37,9 @@ const std::vector<BuiltinPlanner>& builtins() {
        }},
       {"esm_recon", [](const PlannerParams& p) -> std::unique_ptr<ExplorationPlanner> {
          return std::make_unique<EsmReconPlanner>(EsmReconPlannerConfig::fromParams(p));
+       }},
+      {"aep", [](const PlannerParams& p) -> std::unique_ptr<ExplorationPlanner> {
+         return std::make_unique<AepPlanner>(AepPlannerConfig::fromParams(p));
        }},
       {"nbvp", [](const PlannerParams& p) -> std::unique_ptr<ExplorationPlanner> {
          return std::make_unique<NbvpPlanner>(NbvpPlannerConfig::fromParams(p));

@@ -1,6 +1,6 @@
 # The dependencies point one way (DESIGN §2): no file of the libraries (src/, include/)
 # includes anything of the simulator (sim/) or the applications (apps/), and no public header
-# includes a heavy dependency (OMPL, Embree, ODE, yaml-cpp): the public API is header-light.
+# includes a heavy dependency (OMPL, OctoMap, Embree, ODE, yaml-cpp): the public API is header-light.
 # Run with -DSOURCE_DIR=<project root>; fails naming every offending line.
 if(NOT SOURCE_DIR)
   message(FATAL_ERROR "pass -DSOURCE_DIR=<project root>")
@@ -21,7 +21,7 @@ foreach(f IN LISTS lib_files)
   endforeach()
 endforeach()
 foreach(f IN LISTS public_headers)
-  file(STRINGS "${f}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](ompl|embree3|ode|yaml-cpp)/")
+  file(STRINGS "${f}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](ompl|octomap|embree3|ode|yaml-cpp)/")
   foreach(l IN LISTS lines)
     file(RELATIVE_PATH rel "${SOURCE_DIR}" "${f}")
     string(APPEND problems "\n  ${rel} (public header): ${l}")
