@@ -82,6 +82,7 @@ class OctomapView {
   /// dropped by the mapping-thread model. Returns true when taken. Never throws; a frame
   /// whose size differs from the camera's, or a non-finite pose, is dropped (counted busy).
   bool offer(const DepthImage& depth_m, const PinholeCamera& camera, const Transform& T_WC, double t_s, bool deterministic);
+  /// Read from the thread that offers the frames (the simulator's loop, or after a run).
   const OctomapMappingStats& stats() const { return stats_; }
   /// Increments whenever the map changes.
   std::uint64_t version() const { return version_; }

@@ -209,7 +209,7 @@ AepPlanner::AepPlanner(const AepPlannerConfig& config) : config_(config), map_((
 
 void AepPlanner::observe(const DepthObservation& f) {
   if (!f.depth_m || !f.camera) return;
-  if (std::isfinite(f.t_s)) last_frame_s_ = std::max(last_frame_s_, f.t_s);
+  if (std::isfinite(f.t_s) && f.t_s > last_frame_s_.load()) last_frame_s_.store(f.t_s);
   map_.offer(*f.depth_m, *f.camera, f.T_WC, f.t_s, f.deterministic);
 }
 
@@ -299,8 +299,9 @@ PlanResult AepPlanner::plan(const PlanningContext& ctx) {
   last_global_ = false;
 
   // 5. The re-evaluation timer.
-  if (!last_reevaluation_s_ || last_frame_s_ - *last_reevaluation_s_ >= config_.reevaluation_period_s) {
-    last_reevaluation_s_ = last_frame_s_;
+  const double now_s = last_frame_s_.load();
+  if (!last_reevaluation_s_ || now_s - *last_reevaluation_s_ >= config_.reevaluation_period_s) {
+    last_reevaluation_s_ = now_s;
     std::vector<std::size_t> near = cache_.inBox(p0, 2.0 * config_.r_max_m);
     near.erase(std::remove_if(near.begin(), near.end(),
                               [&](std::size_t i) { return !(cache_.node(i).gain > config_.reevaluation_min_gain); }),

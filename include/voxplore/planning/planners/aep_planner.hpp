@@ -34,6 +34,7 @@
 //    vehicle with gain above reevaluation_min_gain are computed again.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <random>
@@ -158,7 +159,7 @@ class AepPlanner : public ExplorationPlanner {
   AepCache cache_;
   std::vector<Node> tree_;
   std::vector<Node> branch_;  ///< the last best branch, root first
-  double last_frame_s_ = 0.0;
+  std::atomic<double> last_frame_s_{0.0};  ///< newest frame time (observe() may run beside plan())
   std::optional<double> last_reevaluation_s_;
   bool last_global_ = false;
   std::size_t explicit_gains_ = 0, estimated_gains_ = 0, reevaluations_ = 0, global_plans_ = 0;
