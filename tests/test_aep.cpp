@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "hand_built_maps.hpp"
+#include "hand_built_octomaps.hpp"
 #include "voxplore/core/distance_field.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/math.hpp"
@@ -19,6 +20,7 @@ namespace voxplore {
 namespace {
 
 using testing::fillBox;
+using testing::fillOcto;
 
 /// A 30 × 10 × 3 m hall, free in voxplore's map.
 struct Hall {
@@ -40,13 +42,6 @@ PlanningContext contextIn(const Hall& h, const Vec3& p, std::uint64_t seed = 3) 
   ctx.budget.max_iterations = 1;
   ctx.seed = seed;
   return ctx;
-}
-
-void fillOcto(OctomapView& view, const Vec3& lo, const Vec3& hi, OctoCell s) {
-  const double r = view.resolution();
-  for (double x = view.voxelCentre(lo).x(); x < hi.x(); x += r)
-    for (double y = view.voxelCentre(lo).y(); y < hi.y(); y += r)
-      for (double z = view.voxelCentre(lo).z(); z < hi.z(); z += r) view.setCell(Vec3(x, y, z), s);
 }
 
 TEST(Aep, TheCubatureGainSumsTheUnknownVolumeElementsAndTurnsAwayFromAWall) {

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "hand_built_maps.hpp"
+#include "hand_built_octomaps.hpp"
 #include "voxplore/core/distance_field.hpp"
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/math.hpp"
@@ -18,6 +19,7 @@ namespace voxplore {
 namespace {
 
 using testing::fillBox;
+using testing::fillOcto;
 
 /// A 10 × 10 × 3 m hall, free in voxplore's map (the vehicle's own clearance check passes).
 struct Hall {
@@ -40,14 +42,6 @@ PlanningContext contextIn(const Hall& h, const Vec3& p, double yaw = 0.0) {
   ctx.budget.max_iterations = 1;
   ctx.seed = 5;
   return ctx;
-}
-
-/// Sets the OctoMap voxels whose centres lie in [lo, hi) to `s`.
-void fillOcto(OctomapView& view, const Vec3& lo, const Vec3& hi, OctoCell s) {
-  const double r = view.resolution();
-  for (double x = view.voxelCentre(lo).x(); x < hi.x(); x += r)
-    for (double y = view.voxelCentre(lo).y(); y < hi.y(); y += r)
-      for (double z = view.voxelCentre(lo).z(); z < hi.z(); z += r) view.setCell(Vec3(x, y, z), s);
 }
 
 /// Brute force: the original's grid points around p (steps of one voxel from p − range,

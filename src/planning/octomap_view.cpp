@@ -65,6 +65,15 @@ const char* OctomapViewConfig::keys() {
          "octomap_mapping_thread, octomap_modelled_cost_per_frame_s, octomap_modelled_cost_per_point_s";
 }
 
+std::vector<std::pair<std::string, double>> OctomapMappingStats::named() const {
+  return {{"octomap_frames_offered", static_cast<double>(offered)},
+          {"octomap_frames_taken", static_cast<double>(taken)},
+          {"octomap_frames_dropped", static_cast<double>(dropped_busy + dropped_locked)},
+          {"octomap_dropped_share", droppedShare()},
+          {"octomap_mean_update_s", taken ? update_s / static_cast<double>(taken) : 0.0},
+          {"octomap_max_update_s", max_update_s}};
+}
+
 struct OctomapView::Impl {
   explicit Impl(const OctomapViewConfig& c) : tree(c.resolution_m) {
     tree.setProbHit(c.probability_hit);

@@ -25,6 +25,8 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "voxplore/core/camera.hpp"
 #include "voxplore/core/depth_image.hpp"
@@ -65,6 +67,9 @@ struct OctomapMappingStats {
   double update_s = 0.0;          ///< sum of the update costs (measured or modelled)
   double max_update_s = 0.0;
   double droppedShare() const { return offered ? static_cast<double>(dropped_busy + dropped_locked) / static_cast<double>(offered) : 0.0; }
+  /// The figures by name, for a planner's statistics(): octomap_frames_offered, _taken,
+  /// _dropped, octomap_dropped_share, octomap_mean_update_s, octomap_max_update_s.
+  std::vector<std::pair<std::string, double>> named() const;
 };
 
 class OctomapView {

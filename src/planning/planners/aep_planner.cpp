@@ -214,18 +214,13 @@ void AepPlanner::observe(const DepthObservation& f) {
 }
 
 std::vector<std::pair<std::string, double>> AepPlanner::statistics() const {
-  const OctomapMappingStats& s = map_.stats();
-  return {{"octomap_frames_offered", static_cast<double>(s.offered)},
-          {"octomap_frames_taken", static_cast<double>(s.taken)},
-          {"octomap_frames_dropped", static_cast<double>(s.dropped_busy + s.dropped_locked)},
-          {"octomap_dropped_share", s.droppedShare()},
-          {"octomap_mean_update_s", s.taken ? s.update_s / static_cast<double>(s.taken) : 0.0},
-          {"octomap_max_update_s", s.max_update_s},
-          {"aep_cached_nodes", static_cast<double>(cache_.size())},
-          {"aep_explicit_gains", static_cast<double>(explicit_gains_)},
-          {"aep_estimated_gains", static_cast<double>(estimated_gains_)},
-          {"aep_reevaluations", static_cast<double>(reevaluations_)},
-          {"aep_global_plans", static_cast<double>(global_plans_)}};
+  std::vector<std::pair<std::string, double>> s = map_.stats().named();
+  s.insert(s.end(), {{"aep_cached_nodes", static_cast<double>(cache_.size())},
+                     {"aep_explicit_gains", static_cast<double>(explicit_gains_)},
+                     {"aep_estimated_gains", static_cast<double>(estimated_gains_)},
+                     {"aep_reevaluations", static_cast<double>(reevaluations_)},
+                     {"aep_global_plans", static_cast<double>(global_plans_)}});
+  return s;
 }
 
 AepPlanner::Gain AepPlanner::cubatureGain(const Vec3& origin, const CameraConfig& camera, const Vec3& lo, const Vec3& hi) const {

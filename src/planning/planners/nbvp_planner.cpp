@@ -92,15 +92,7 @@ void NbvpPlanner::observe(const DepthObservation& f) {
   map_.offer(*f.depth_m, *f.camera, f.T_WC, f.t_s, f.deterministic);
 }
 
-std::vector<std::pair<std::string, double>> NbvpPlanner::statistics() const {
-  const OctomapMappingStats& s = map_.stats();
-  return {{"octomap_frames_offered", static_cast<double>(s.offered)},
-          {"octomap_frames_taken", static_cast<double>(s.taken)},
-          {"octomap_frames_dropped", static_cast<double>(s.dropped_busy + s.dropped_locked)},
-          {"octomap_dropped_share", s.droppedShare()},
-          {"octomap_mean_update_s", s.taken ? s.update_s / static_cast<double>(s.taken) : 0.0},
-          {"octomap_max_update_s", s.max_update_s}};
-}
+std::vector<std::pair<std::string, double>> NbvpPlanner::statistics() const { return map_.stats().named(); }
 
 void NbvpPlanner::setCamera(const CameraConfig& camera) {
   if (camera_ && camera_->sameGeometry(camera)) return;
