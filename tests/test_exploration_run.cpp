@@ -314,8 +314,9 @@ TEST(ExplorationRun, EsmIppAndEsmReconExploreTheRoomWithoutCollision) {
   }
 }
 
-/// The figures of the planner's OctoMap thread: every depth frame offered, some dropped.
-void expectTheOctomapThreadRan(const ExplorationRunResult& r) {
+/// The figures of the planner's OctoMap thread: every depth frame offered, taken or dropped;
+/// with `drops`, some dropped (a modelled update longer than the 0.05 s between frames).
+void expectTheOctomapThreadRan(const ExplorationRunResult& r, bool drops) {
   double offered = -1, taken = -1, dropped = -1;
   for (const auto& kv : r.planner_stats) {
     if (kv.first == "octomap_frames_offered") offered = kv.second;
@@ -325,7 +326,8 @@ void expectTheOctomapThreadRan(const ExplorationRunResult& r) {
   EXPECT_EQ(offered, static_cast<double>(r.depth_frames));
   EXPECT_EQ(taken + dropped, offered);
   EXPECT_GT(taken, 0.0);
-  EXPECT_GT(dropped, 0.0);  // the modelled update (0.005 s + 1 µs a point) is slower than 20 Hz
+  if (drops) EXPECT_GT(dropped, 0.0);
+  else EXPECT_EQ(dropped, 0.0);
 }
 
 double plannerStat(const ExplorationRunResult& r, const std::string& key) {
@@ -345,13 +347,13 @@ TEST(ExplorationRun, NbvpAndAepExploreTheRoomWithoutCollision) {
     const ExplorationRunResult r = flyTheRoom("nbvp", 0.80);
     EXPECT_EQ(r.requests_in_flight, 0u);  // it plans when idle, one edge at a time
     EXPECT_GE(r.iterations, 5u);          // an edge of at most 1 m and a turn to its random yaw each
-    expectTheOctomapThreadRan(r);
+    expectTheOctomapThreadRan(r, false);  // its modelled update at 0.4 m: 0.027 s a frame
   }
   {
     SCOPED_TRACE("aep");
     const ExplorationRunResult r = flyTheRoom("aep", 0.80);
     EXPECT_EQ(r.end_reason, "exploration complete");
-    expectTheOctomapThreadRan(r);
+    expectTheOctomapThreadRan(r, true);  // at 0.2 m: 0.051 s a frame
   }
   {
     SCOPED_TRACE("aep, the room's thresholds");
@@ -360,7 +362,7 @@ TEST(ExplorationRun, NbvpAndAepExploreTheRoomWithoutCollision) {
     EXPECT_GE(r.iterations, 5u);
     EXPECT_GE(plannerStat(r, "aep_global_plans"), 1.0);
     EXPECT_GT(plannerStat(r, "aep_estimated_gains"), 0.0);  // the GP answered for nodes near cached ones
-    expectTheOctomapThreadRan(r);
+    expectTheOctomapThreadRan(r, true);
   }
 }
 

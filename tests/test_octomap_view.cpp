@@ -138,9 +138,14 @@ TEST(OctomapView, RaysAndBoxesOnAHandBuiltMap) {
   // The vehicle's own box becomes free where unknown; the occupied voxel stays.
   view.setBoxFree(Vec3(2.1, 0.1, 1.1), Vec3(0.25, 0.25, 0.25));
   EXPECT_EQ(view.cell(Vec3(2.1, 0.1, 1.1)), OctoCell::kOccupied);
+  // Every voxel the box [5.75, 6.25] × [-0.25, 0.25] × [0.75, 1.25] overlaps: x from the one
+  // of [5.6, 5.8) to the one of [6.2, 6.4).
   view.setBoxFree(Vec3(6.0, 0.0, 1.0), Vec3(0.25, 0.25, 0.25));
   EXPECT_EQ(view.cell(Vec3(6.1, 0.1, 1.1)), OctoCell::kFree);
+  EXPECT_EQ(view.cell(Vec3(5.7, -0.3, 0.7)), OctoCell::kFree);
+  EXPECT_EQ(view.cell(Vec3(6.3, 0.3, 1.3)), OctoCell::kFree);
   EXPECT_EQ(view.cell(Vec3(6.5, 0.1, 1.1)), OctoCell::kUnknown);
+  EXPECT_EQ(view.cell(Vec3(5.5, 0.1, 1.1)), OctoCell::kUnknown);
 }
 
 TEST(OctomapView, BadSettingsAreRefusedByName) {

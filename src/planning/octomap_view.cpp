@@ -210,17 +210,16 @@ Vec3 OctomapView::voxelCentre(const Vec3& p_W) const {
 
 void OctomapView::setBoxFree(const Vec3& centre_W, const Vec3& half_m) {
   const double res = config_.resolution_m;
-  const Vec3 lo = centre_W - half_m, hi = centre_W + half_m;
+  const Vec3 first = voxelCentre(centre_W - half_m), last = voxelCentre(centre_W + half_m);
   const float free_lo = impl_->tree.getClampingThresMinLog();
   bool changed = false;
-  for (double x = voxelCentre(lo).x(); x <= hi.x() + 1e-9; x += res)
-    for (double y = voxelCentre(lo).y(); y <= hi.y() + 1e-9; y += res)
-      for (double z = voxelCentre(lo).z(); z <= hi.z() + 1e-9; z += res) {
-        const Vec3 c(x, y, z);
-        if ((c.array() < lo.array() - 1e-9).any() || (c.array() > hi.array() + 1e-9).any()) continue;
-        if (cell(c) != OctoCell::kUnknown) continue;
+  // Every voxel the box overlaps, from the one holding its low corner to the one holding its
+  // high corner.
+  for (double x = first.x(); x <= last.x() + 0.5 * res; x += res)
+    for (double y = first.y(); y <= last.y() + 0.5 * res; y += res)
+      for (double z = first.z(); z <= last.z() + 0.5 * res; z += res) {
         octomap::OcTreeKey key;
-        if (!impl_->tree.coordToKeyChecked(pt(c), key)) continue;
+        if (!impl_->tree.coordToKeyChecked(pt(Vec3(x, y, z)), key) || impl_->state(key) != OctoCell::kUnknown) continue;
         impl_->tree.setNodeValue(key, free_lo);
         changed = true;
       }

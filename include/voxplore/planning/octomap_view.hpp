@@ -118,8 +118,8 @@ class OctomapView {
   /// Centre of the voxel holding p_W.
   Vec3 voxelCentre(const Vec3& p_W) const;
 
-  /// The unknown voxels whose centres lie in the axis-aligned box centre ± half_m become
-  /// free (known ones keep their state): the vehicle's own volume, which it occupies.
+  /// The unknown voxels the axis-aligned box centre ± half_m overlaps become free (known
+  /// ones keep their state): the vehicle's own volume, which it occupies.
   void setBoxFree(const Vec3& centre_W, const Vec3& half_m);
   /// Hand-built maps (tests): the voxel holding p_W becomes free or occupied (clamped).
   void setCell(const Vec3& p_W, OctoCell state);

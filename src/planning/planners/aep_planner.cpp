@@ -54,6 +54,9 @@ AepPlannerConfig::AepPlannerConfig() {
   map.probability_hit = 0.7;
   map.probability_miss = 0.4;
   map.occupancy_threshold = 0.5;
+  // Deterministic runs' update cost: a MAZE frame measured at 0.2 m, 0.051 s on average.
+  map.modelled_cost_per_frame_s = 0.005;
+  map.modelled_cost_per_point_s = 0.17e-6;
 }
 
 void AepPlannerConfig::validate() const {
@@ -262,13 +265,19 @@ AepPlanner::Gain AepPlanner::cubatureGain(const Vec3& origin, const CameraConfig
   return best;
 }
 
-bool AepPlanner::collisionLine(const Vec3& a, const Vec3& b, double r) const {
+bool AepPlanner::collisionLine(const Vec3& a, const Vec3& b, double r, bool from_vehicle) const {
   // Every voxel of positive log-odds within r of the segment collides (the original's capsule
-  // over the leaves of its bounding box).
+  // over the leaves of its bounding box). Leaving the vehicle's own pose, a voxel whose nearest
+  // point of the segment is its start does not: the segment moves away from it (a vehicle
+  // stopped nearer a wall than r may still back off; decisions.md, "AEP").
   const Vec3 lo = a.cwiseMin(b) - Vec3::Constant(r), hi = a.cwiseMax(b) + Vec3::Constant(r);
+  const Vec3 d = b - a;
+  const double l2 = d.squaredNorm();
   bool hit = false;
   map_.forEachLeafAbove(lo, hi, 0.0f, [&](const Vec3& c, double, float) {
-    if (!hit && distanceToSegment(c, a, b) < r) hit = true;
+    if (hit || distanceToSegment(c, a, b) >= r) return;
+    if (from_vehicle && (l2 <= 0.0 || (c - a).dot(d) <= 0.0)) return;
+    hit = true;
   });
   return hit;
 }
@@ -342,7 +351,7 @@ PlanResult AepPlanner::plan(const PlanningContext& ctx) {
     Node n = branch_[k];
     n.parent = static_cast<int>(tree_.size()) - 1;
     const Node& par = tree_[static_cast<std::size_t>(n.parent)];
-    if (collisionLine(par.p_W, n.p_W, r) || !vehicleClear(ctx, par.p_W, n.p_W)) break;
+    if (collisionLine(par.p_W, n.p_W, r, n.parent == 0) || !vehicleClear(ctx, par.p_W, n.p_W)) break;
     n.cost_m = par.cost_m + (n.p_W - par.p_W).norm();
     const Gain g = cubatureGain(n.p_W, ctx.camera, lo, hi);
     n.gain = g.gain;
@@ -402,7 +411,7 @@ PlanResult AepPlanner::plan(const PlanningContext& ctx) {
         ++rejected_unknown;
         continue;
       }
-      if (collisionLine(from, p, r)) {
+      if (collisionLine(from, p, r, parent == 0)) {
         ++rejected_octomap;
         continue;
       }
@@ -424,7 +433,7 @@ PlanResult AepPlanner::plan(const PlanningContext& ctx) {
         if (dd > near_r || node.cost_m + dd >= other.cost_m) continue;
         bool ancestor = false;  // never under its own subtree
         for (int a = id; a > 0 && !ancestor; a = tree_[static_cast<std::size_t>(a)].parent) ancestor = a == static_cast<int>(i);
-        if (ancestor || collisionLine(p, other.p_W, r) || !vehicleClear(ctx, p, other.p_W)) continue;
+        if (ancestor || collisionLine(p, other.p_W, r, false) || !vehicleClear(ctx, p, other.p_W)) continue;
         const double delta = other.cost_m - (node.cost_m + dd);
         other.parent = id;
         other.cost_m = node.cost_m + dd;
@@ -538,7 +547,7 @@ PlanResult AepPlanner::globalFallback(const PlanningContext& ctx, double r, cons
       ++checks;
       // The segments the original's RRT checks: the robot radius, overshoot past the end.
       const Vec3 dir = w > 1e-9 ? Vec3((pts[v] - pts[u]) / w) : Vec3::Zero();
-      if (collisionLine(pts[u], pts[v] + dir * config_.overshoot_m, r) || !vehicleClear(ctx, pts[u], pts[v])) continue;
+      if (collisionLine(pts[u], pts[v] + dir * config_.overshoot_m, r, u == 0) || !vehicleClear(ctx, pts[u], pts[v])) continue;
       dist[v] = dist[u] + w;
       prev[v] = static_cast<int>(u);
       open.push({dist[v], v});

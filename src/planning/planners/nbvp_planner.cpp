@@ -34,6 +34,10 @@ bool vehicleClear(const PlanningContext& ctx, const Vec3& a, const Vec3& b) {
 
 NbvpPlannerConfig::NbvpPlannerConfig() {
   map.resolution_m = 0.4;  // the nbvplanner launch files' resolution
+  // Deterministic runs' update cost: what a MAZE frame (270 000 points) measured at 0.4 m on
+  // the 2-core EPYC, 0.026 s on average (docs/BENCHMARKS.md, "NBVP and AEP").
+  map.modelled_cost_per_frame_s = 0.005;
+  map.modelled_cost_per_point_s = 0.08e-6;
 }
 
 void NbvpPlannerConfig::validate() const {

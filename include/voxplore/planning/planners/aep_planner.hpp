@@ -151,7 +151,7 @@ class AepPlanner : public ExplorationPlanner {
   bool lastWasGlobal() const { return last_global_; }
 
  private:
-  bool collisionLine(const Vec3& a, const Vec3& b, double r) const;
+  bool collisionLine(const Vec3& a, const Vec3& b, double r, bool from_vehicle) const;
   PlanResult globalFallback(const PlanningContext& ctx, double r, const Vec3& lo, const Vec3& hi);
 
   AepPlannerConfig config_;
