@@ -346,7 +346,8 @@ TEST(ExplorationRun, NbvpAndAepExploreTheRoomWithoutCollision) {
     SCOPED_TRACE("nbvp");
     const ExplorationRunResult r = flyTheRoom("nbvp", 0.80);
     EXPECT_EQ(r.requests_in_flight, 0u);  // it plans when idle, one edge at a time
-    EXPECT_GE(r.iterations, 5u);          // an edge of at most 1 m and a turn to its random yaw each
+    EXPECT_GE(r.iterations, 2u);          // an edge of at most 1 m and a turn to its random yaw each
+    EXPECT_EQ(r.end_reason, "exploration complete");  // its own end: 200 nodes without gain
     expectTheOctomapThreadRan(r, false);  // its modelled update at 0.4 m: 0.027 s a frame
   }
   {

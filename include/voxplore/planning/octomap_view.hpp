@@ -20,6 +20,8 @@
 // frame (counted as busy) when a planner holds it. No OctoMap header is public.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -30,6 +32,7 @@
 
 #include "voxplore/core/camera.hpp"
 #include "voxplore/core/depth_image.hpp"
+#include "voxplore/core/occupancy_map.hpp"
 #include "voxplore/core/pose.hpp"
 
 namespace voxplore {
@@ -133,5 +136,17 @@ class OctomapView {
   double busy_until_s_ = -1e300;
   std::uint64_t version_ = 0;
 };
+
+/// Whether the segment a→b keeps radius_m from the faces of `map`'s box, sampled every half
+/// voxel after a (the floor and ceiling of most scenes lie on them, with no voxel layer in any
+/// map): what NBVP and AEP check of voxplore's own map. Their own OctoMap keeps them off
+/// obstacles, and the mission's safety stop off what voxplore's map saw and theirs has not
+/// (decisions.md, "NBVP", "AEP").
+inline bool segmentClearOfBoxFaces(const OccupancyMap& map, const Vec3& a, const Vec3& b, double radius_m) {
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (0.5 * map.resolution()))));
+  for (int i = 1; i <= n; ++i)
+    if (map.boxClearance(a + (b - a) * (static_cast<double>(i) / n)) < radius_m) return false;
+  return true;
+}
 
 }  // namespace voxplore

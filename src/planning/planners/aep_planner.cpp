@@ -19,19 +19,6 @@ namespace {
 constexpr const char* kWho = "aep planner";
 constexpr double kDeg = kPi / 180.0;
 
-/// Whether the segment a→b keeps the vehicle's radius from the map box's faces (the floor and
-/// ceiling of most scenes lie on them, with no voxel layer in either map). Unknown space is
-/// not checked, as in the original; voxplore's mission still stops a flight that comes too
-/// near an occupied voxel of its own map (decisions.md, "AEP").
-bool vehicleClear(const PlanningContext& ctx, const Vec3& a, const Vec3& b) {
-  const OccupancyMap& map = *ctx.map;
-  const double step = 0.5 * map.resolution();
-  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
-  for (int i = 1; i <= n; ++i)
-    if (map.boxClearance(a + (b - a) * (static_cast<double>(i) / n)) < ctx.collision_radius_m) return false;
-  return true;
-}
-
 double distanceToSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
   const Vec3 d = b - a;
   const double l2 = d.squaredNorm();
@@ -351,7 +338,7 @@ PlanResult AepPlanner::plan(const PlanningContext& ctx) {
     Node n = branch_[k];
     n.parent = static_cast<int>(tree_.size()) - 1;
     const Node& par = tree_[static_cast<std::size_t>(n.parent)];
-    if (collisionLine(par.p_W, n.p_W, r, n.parent == 0) || !vehicleClear(ctx, par.p_W, n.p_W)) break;
+    if (collisionLine(par.p_W, n.p_W, r, n.parent == 0) || !segmentClearOfBoxFaces(*ctx.map, par.p_W, n.p_W, ctx.collision_radius_m)) break;
     n.cost_m = par.cost_m + (n.p_W - par.p_W).norm();
     const Gain g = cubatureGain(n.p_W, ctx.camera, lo, hi);
     n.gain = g.gain;
@@ -415,7 +402,7 @@ PlanResult AepPlanner::plan(const PlanningContext& ctx) {
         ++rejected_octomap;
         continue;
       }
-      if (!vehicleClear(ctx, from, p)) {
+      if (!segmentClearOfBoxFaces(*ctx.map, from, p, ctx.collision_radius_m)) {
         ++rejected_vehicle;
         continue;
       }
@@ -433,7 +420,7 @@ PlanResult AepPlanner::plan(const PlanningContext& ctx) {
         if (dd > near_r || node.cost_m + dd >= other.cost_m) continue;
         bool ancestor = false;  // never under its own subtree
         for (int a = id; a > 0 && !ancestor; a = tree_[static_cast<std::size_t>(a)].parent) ancestor = a == static_cast<int>(i);
-        if (ancestor || collisionLine(p, other.p_W, r, false) || !vehicleClear(ctx, p, other.p_W)) continue;
+        if (ancestor || collisionLine(p, other.p_W, r, false) || !segmentClearOfBoxFaces(*ctx.map, p, other.p_W, ctx.collision_radius_m)) continue;
         const double delta = other.cost_m - (node.cost_m + dd);
         other.parent = id;
         other.cost_m = node.cost_m + dd;
@@ -547,7 +534,7 @@ PlanResult AepPlanner::globalFallback(const PlanningContext& ctx, double r, cons
       ++checks;
       // The segments the original's RRT checks: the robot radius, overshoot past the end.
       const Vec3 dir = w > 1e-9 ? Vec3((pts[v] - pts[u]) / w) : Vec3::Zero();
-      if (collisionLine(pts[u], pts[v] + dir * config_.overshoot_m, r, u == 0) || !vehicleClear(ctx, pts[u], pts[v])) continue;
+      if (collisionLine(pts[u], pts[v] + dir * config_.overshoot_m, r, u == 0) || !segmentClearOfBoxFaces(*ctx.map, pts[u], pts[v], ctx.collision_radius_m)) continue;
       dist[v] = dist[u] + w;
       prev[v] = static_cast<int>(u);
       open.push({dist[v], v});

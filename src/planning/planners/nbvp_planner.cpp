@@ -15,21 +15,6 @@ namespace {
 
 constexpr const char* kWho = "nbvp planner";
 
-/// Whether the straight segment a→b keeps the vehicle's radius from voxplore's own map's
-/// occupied voxels and box faces (every planner's flights are held to it; decisions.md, "NBVP").
-bool vehicleClear(const PlanningContext& ctx, const Vec3& a, const Vec3& b) {
-  const OccupancyMap& map = *ctx.map;
-  const double step = 0.5 * map.resolution();
-  const double len = (b - a).norm();
-  const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
-  for (int i = 1; i <= n; ++i) {
-    const Vec3 p = a + (b - a) * (static_cast<double>(i) / n);
-    if (map.boxClearance(p) < ctx.collision_radius_m) return false;
-    if (ctx.distance_field->distanceAt(map, p) < ctx.collision_radius_m) return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 NbvpPlannerConfig::NbvpPlannerConfig() {
@@ -160,12 +145,26 @@ PlanResult NbvpPlanner::plan(const PlanningContext& ctx) {
   // The vehicle occupies its own box: free in its map (as voxplore's mapper clears its sphere).
   map_.setBoxFree(p0, 0.5 * box);
 
+  std::size_t rejected_unknown = 0, rejected_occupied = 0, rejected_vehicle = 0;
   auto edgeOk = [&](const Vec3& from, const Vec3& to) {
     const Vec3 d = to - from;
     const double len = d.norm();
     if (len < 1e-9) return false;
-    if (map_.boxLineStatus(from, to + d / len * config_.overshoot_m, box) != OctoCell::kFree) return false;
-    return vehicleClear(ctx, from, to);
+    const OctoCell line = map_.boxLineStatus(from, to + d / len * config_.overshoot_m, box);
+    if (line != OctoCell::kFree) {
+      ++(line == OctoCell::kUnknown ? rejected_unknown : rejected_occupied);
+      return false;
+    }
+    if (!segmentClearOfBoxFaces(*ctx.map, from, to, ctx.collision_radius_m)) {
+      ++rejected_vehicle;
+      return false;
+    }
+    return true;
+  };
+  auto rejections = [&] {
+    return " (edges refused: " + std::to_string(rejected_unknown) + " through unknown voxels, " +
+           std::to_string(rejected_occupied) + " through occupied ones, " + std::to_string(rejected_vehicle) +
+           " too near the map box)";
   };
   auto nearest = [&](const Vec3& q) {
     int best = 0;
@@ -232,7 +231,7 @@ PlanResult NbvpPlanner::plan(const PlanningContext& ctx) {
       if (history_.empty()) {
         result.status = PlanResult::Status::kFailed;
         result.goals_considered = tree_.size();
-        result.reason = "no free edge after " + std::to_string(samples) + " samples and no previous root to go back to";
+        result.reason = "no free edge after " + std::to_string(samples) + " samples and no previous root to go back to" + rejections();
         return result;
       }
       const Vec3 back = history_.back();
@@ -249,15 +248,25 @@ PlanResult NbvpPlanner::plan(const PlanningContext& ctx) {
       result.path_W = {p0, back};
       result.yaw_rad = pt.yaw_rad;
       result.goals_considered = tree_.size();
-      result.reason = "no free edge after " + std::to_string(samples) + " samples: back to the previous root";
+      result.reason = "no free edge after " + std::to_string(samples) + " samples: back to the previous root" + rejections();
       return result;
     }
     ++samples;
-    Vec3 off;
-    do off = Vec3(unit(rng), unit(rng), unit(rng)) * radius;
-    while (off.squaredNorm() > radius * radius);
-    const Vec3 q = p0 + off;
-    if ((q.array() < (lo + half).array()).any() || (q.array() > (hi - half).array()).any()) continue;
+    // As the original's iterate(): drawn again until the sample lies in the ball and in the box
+    // by half the robot box (only such samples count towards the way back).
+    Vec3 q = p0;
+    bool inside = false;
+    for (int draw = 0; draw < 1000000 && !inside; ++draw) {
+      const Vec3 off = Vec3(unit(rng), unit(rng), unit(rng)) * radius;
+      q = p0 + off;
+      inside = off.squaredNorm() <= radius * radius && (q.array() >= (lo + half).array()).all() &&
+               (q.array() <= (hi - half).array()).all();
+    }
+    if (!inside) {
+      result.status = PlanResult::Status::kFailed;
+      result.reason = "no sample fits the map box with the robot box";
+      return result;
+    }
     const double yaw = kPi * unit(rng);
     insert(q, yaw);
   }
