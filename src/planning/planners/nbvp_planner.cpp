@@ -145,7 +145,7 @@ PlanResult NbvpPlanner::plan(const PlanningContext& ctx) {
   // The vehicle occupies its own box: free in its map (as voxplore's mapper clears its sphere).
   map_.setBoxFree(p0, 0.5 * box);
 
-  std::size_t rejected_unknown = 0, rejected_occupied = 0, rejected_vehicle = 0;
+  std::size_t rejected_unknown = 0, rejected_occupied = 0, rejected_box = 0;
   auto edgeOk = [&](const Vec3& from, const Vec3& to) {
     const Vec3 d = to - from;
     const double len = d.norm();
@@ -156,14 +156,14 @@ PlanResult NbvpPlanner::plan(const PlanningContext& ctx) {
       return false;
     }
     if (!segmentClearOfBoxFaces(*ctx.map, from, to, ctx.collision_radius_m)) {
-      ++rejected_vehicle;
+      ++rejected_box;
       return false;
     }
     return true;
   };
   auto rejections = [&] {
     return " (edges refused: " + std::to_string(rejected_unknown) + " through unknown voxels, " +
-           std::to_string(rejected_occupied) + " through occupied ones, " + std::to_string(rejected_vehicle) +
+           std::to_string(rejected_occupied) + " through occupied ones, " + std::to_string(rejected_box) +
            " too near the map box)";
   };
   auto nearest = [&](const Vec3& q) {
