@@ -310,6 +310,15 @@ PlanResult AepPlanner::plan(const PlanningContext& ctx) {
   }
 
   std::vector<AepCachedNode> to_cache;
+  // gainCubature, the node cached after the iteration.
+  auto computeGain = [&](Node& n) {
+    const Gain g = cubatureGain(n.p_W, ctx.camera, lo, hi);
+    n.gain = g.gain;
+    n.yaw_rad = g.yaw_rad;
+    n.explicit_gain = true;
+    ++explicit_gains_;
+    to_cache.push_back({n.p_W, n.gain, n.yaw_rad});
+  };
   auto gainOf = [&](Node& n) {
     const AepCache::Estimate e =
         cache_.estimate(n.p_W, config_.gp_box_m, config_.gp_length_m, config_.gp_sigma_f, config_.gp_sigma_n, config_.gp_max_points);
@@ -320,12 +329,7 @@ PlanResult AepPlanner::plan(const PlanningContext& ctx) {
       ++estimated_gains_;
       return;
     }
-    const Gain g = cubatureGain(n.p_W, ctx.camera, lo, hi);
-    n.gain = g.gain;
-    n.yaw_rad = g.yaw_rad;
-    n.explicit_gain = true;
-    ++explicit_gains_;
-    to_cache.push_back({n.p_W, n.gain, n.yaw_rad});
+    computeGain(n);
   };
 
   // 1. The root and the rest of the last best branch, each gain computed again.
@@ -340,12 +344,7 @@ PlanResult AepPlanner::plan(const PlanningContext& ctx) {
     const Node& par = tree_[static_cast<std::size_t>(n.parent)];
     if (collisionLine(par.p_W, n.p_W, r, n.parent == 0) || !segmentClearOfBoxFaces(*ctx.map, par.p_W, n.p_W, ctx.collision_radius_m)) break;
     n.cost_m = par.cost_m + (n.p_W - par.p_W).norm();
-    const Gain g = cubatureGain(n.p_W, ctx.camera, lo, hi);
-    n.gain = g.gain;
-    n.yaw_rad = g.yaw_rad;
-    n.explicit_gain = true;
-    ++explicit_gains_;
-    to_cache.push_back({n.p_W, n.gain, n.yaw_rad});
+    computeGain(n);
     tree_.push_back(n);
   }
   const std::size_t put_back = tree_.size() - 1;
