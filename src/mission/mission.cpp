@@ -538,6 +538,7 @@ PlanningContext Mission::planningContext(const PlanningRequest& request, const M
   ctx.yaw_rad = request.yaw_rad;
   ctx.limits = config_.limits;
   ctx.collision_radius_m = config_.collision_radius_m + config_.planningMargin(mapper.map().resolution());
+  ctx.vehicle_radius_m = config_.collision_radius_m;
   ctx.camera = config_.camera;
   ctx.seed = request.seed;
   ctx.budget = config_.planner_budget;

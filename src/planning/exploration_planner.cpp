@@ -19,6 +19,9 @@ void PlanningContext::validate() const {
   if (!(collision_radius_m > 0.0 && collision_radius_m < 10.0))
     throw InvalidArgument("planning context: collision_radius_m = " + std::to_string(collision_radius_m) +
                           " is out of range; allowed: (0, 10) m");
+  if (!(vehicle_radius_m > 0.0 && vehicle_radius_m < 10.0))
+    throw InvalidArgument("planning context: vehicle_radius_m = " + std::to_string(vehicle_radius_m) +
+                          " is out of range; allowed: (0, 10) m");
   if (!(budget.time_s > 0.0 && budget.time_s <= 600.0))
     throw InvalidArgument("planning context: budget.time_s = " + std::to_string(budget.time_s) +
                           " is out of range; allowed: (0, 600] s");

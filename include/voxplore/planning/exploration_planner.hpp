@@ -45,7 +45,8 @@ struct PlanningContext {
   Vec3 p_W = Vec3::Zero();         ///< current position
   double yaw_rad = 0.0;            ///< current heading
   TrajectoryLimits limits;         ///< v_max, a_max, yaw-rate limit
-  double collision_radius_m = 0.3;
+  double collision_radius_m = 0.3;  ///< the vehicle's radius plus the mission's planning margin
+  double vehicle_radius_m = 0.3;    ///< the vehicle's own radius, without margin (<= collision_radius_m)
   CameraConfig camera = CameraConfig::flybo();
   std::uint64_t seed = 0;          ///< every random choice of the iteration derives from it
   PlanningBudget budget;           ///< what the iteration may spend

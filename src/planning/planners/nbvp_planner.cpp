@@ -136,7 +136,10 @@ PlanResult NbvpPlanner::plan(const PlanningContext& ctx) {
   std::lock_guard<std::mutex> lock(map_.mutex());
   const OccupancyMap& vmap = *ctx.map;
   const Vec3 lo = vmap.config().box_min_W, hi = vmap.config().box_max_W;
-  const Vec3 box = config_.robot_box_m.isZero() ? Vec3::Constant(2.0 * ctx.collision_radius_m) : config_.robot_box_m;
+  // The vehicle's own size, without the mission's planning margin (see docs/decisions.md).
+  const Vec3 box = config_.robot_box_m.isZero()
+                       ? Vec3::Constant(2.0 * std::min(ctx.vehicle_radius_m, ctx.collision_radius_m))
+                       : config_.robot_box_m;
   std::mt19937_64 rng(subSeed(ctx.seed, 20));
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   setCamera(ctx.camera);

@@ -49,8 +49,9 @@ struct NbvpPlannerConfig {
   std::size_t initial_iterations = 15;   ///< nbvp/tree/initial_iterations, [1, 1e6]
   std::size_t cutoff_iterations = 200;   ///< nbvp/tree/cuttoff_iterations, [1, 1e6]
   double overshoot_m = 0.5;           ///< system/bbx/overshoot, [0, 10] m
-  /// The robot box (system/bbx/x, y, z); 0: twice the planning context's collision radius
-  /// (with its margin) along each axis, FLYBO's vehicle. Each [0, 10] m.
+  /// The robot box (system/bbx/x, y, z); 0: the vehicle's own diameter along each axis
+  /// (twice the planning context's vehicle_radius_m, without the planning margin: 0.6 m for
+  /// FLYBO's vehicle, where the authors' MAV has 0.5 × 0.5 × 0.3 m). Each [0, 10] m.
   Vec3 robot_box_m = Vec3::Zero();
   MinSnapOptions trajectory;
   NbvpPlannerConfig();
