@@ -119,6 +119,31 @@ TEST(Aep, TheCacheKeepsAHighGainNodeAndTheFallbackFliesToItOnceTheLocalGainIsLow
   for (std::size_t i = 1; i < back.path_W.size(); ++i) EXPECT_LE((back.path_W[i] - back.path_W[i - 1]).norm(), 1.5 + 1e-9);
 }
 
+// The cache graph's track is the whole flight, not only what was flown since the last
+// iteration: a way back flown over two iterations is still there.
+TEST(Aep, TheFallbackFliesBackOverTheTrackOfEveryEarlierIteration) {
+  Hall h;
+  AepPlannerConfig c;
+  c.max_sampling_radius_m = 2.0;
+  AepPlanner planner(c);
+  fillOcto(planner.map(), Vec3(0, 0, 0), Vec3(4, 10, 3), OctoCell::kFree);
+  fillOcto(planner.map(), Vec3(14, 0, 0), Vec3(30, 10, 3), OctoCell::kFree);
+  ASSERT_EQ(planner.plan(contextIn(h, Vec3(2.0, 5.0, 1.5))).status, PlanResult::Status::kPlanned);
+  // Two iterations in the far hall: the flight there came in two parts, 2 → 12 m before the
+  // first, 12 → 22 m before the second.
+  PlanningContext mid = contextIn(h, Vec3(22.0, 5.0, 1.5), 3);
+  for (double x = 2.0; x <= 12.0; x += 0.05) mid.flown_W.push_back(Vec3(x, 5.0, 1.5));
+  planner.plan(mid);
+  PlanningContext far = contextIn(h, Vec3(22.0, 5.0, 1.5), 4);
+  for (double x = 12.0; x <= 22.0; x += 0.05) far.flown_W.push_back(Vec3(x, 5.0, 1.5));
+  const PlanResult back = planner.plan(far);
+  ASSERT_EQ(back.status, PlanResult::Status::kPlanned) << back.reason;
+  EXPECT_TRUE(planner.lastWasGlobal());
+  ASSERT_EQ(back.evaluations.size(), 1u);
+  EXPECT_LT(back.evaluations[0].goal_W.x(), 4.0);
+  EXPECT_GT(back.path_W.size(), 14u);  // over the track, a link of at most 1.5 m at a time
+}
+
 TEST(Aep, WithNoCachedNodeOfHighGainTheExplorationEnds) {
   Hall h;
   AepPlanner planner;

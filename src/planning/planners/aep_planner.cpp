@@ -288,6 +288,12 @@ PlanResult AepPlanner::plan(const PlanningContext& ctx) {
   const double yaw0 = ctx.yaw_rad;
   map_.setBoxFree(p0, Vec3::Constant(r));  // the vehicle's own volume
   last_global_ = false;
+  // The flown track, every metre (ctx.flown_W holds what was flown since the last iteration).
+  for (const Vec3& f : ctx.flown_W) {
+    if (track_W_.size() >= kMaxTrackPoints) break;  // 20 km of flight: the cached nodes still link
+    if (!f.allFinite() || (!track_W_.empty() && (f - track_W_.back()).norm() < 1.0)) continue;
+    track_W_.push_back(f);
+  }
 
   // 5. The re-evaluation timer.
   const double now_s = last_frame_s_.load();
@@ -499,12 +505,7 @@ PlanResult AepPlanner::globalFallback(const PlanningContext& ctx, double r, cons
   pts.push_back(ctx.p_W);
   const std::size_t n_cache = cache_.size();
   for (std::size_t i = 0; i < n_cache; ++i) pts.push_back(cache_.node(i).p_W);
-  Vec3 last = ctx.p_W;
-  for (const Vec3& f : ctx.flown_W)
-    if ((f - last).norm() >= 1.0) {
-      pts.push_back(f);
-      last = f;
-    }
+  for (const Vec3& f : track_W_) pts.push_back(f);
   AepCache index(2.0);
   for (std::size_t i = 0; i < pts.size(); ++i) index.add({pts[i], 0.0, 0.0});
   std::vector<char> is_goal(pts.size(), 0);

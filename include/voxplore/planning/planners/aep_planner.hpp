@@ -162,6 +162,10 @@ class AepPlanner : public ExplorationPlanner {
   std::atomic<double> last_frame_s_{0.0};  ///< newest frame time (observe() may run beside plan())
   std::optional<double> last_reevaluation_s_;
   bool last_global_ = false;
+  /// The flown track, a point every metre since the first iteration (the cache graph's
+  /// second kind of node; at most kMaxTrackPoints, later flight is not added).
+  std::vector<Vec3> track_W_;
+  static constexpr std::size_t kMaxTrackPoints = 20000;
   std::size_t explicit_gains_ = 0, estimated_gains_ = 0, reevaluations_ = 0, global_plans_ = 0;
 };
 
