@@ -110,6 +110,22 @@ fs::path tempDir(const std::string& name) {
 
 }  // namespace
 
+// The scene's settings of the run's planner, with the run's own over them key by key.
+TEST(ExplorationRun, PlannerSettingsAreTheScenesUnderTheRunsOwn) {
+  Scene sc;
+  sc.planner_params["aep"] = {{"gain_zero", "5"}, {"frontier_gain", "3"}};
+  sc.planner_params["nbvp"] = {{"gain_range_m", "2.5"}};
+  ExplorationRunConfig cfg;
+  cfg.planner = "aep";
+  cfg.planner_params = {{"gain_zero", "7"}, {"lambda", "0.5"}};
+  EXPECT_EQ(plannerParamsFor(sc, cfg), (PlannerParams{{"frontier_gain", "3"}, {"gain_zero", "7"}, {"lambda", "0.5"}}));
+  cfg.planner = "splat";
+  EXPECT_EQ(plannerParamsFor(sc, cfg), (PlannerParams{{"gain_zero", "7"}, {"lambda", "0.5"}}));
+  cfg.planner = "nbvp";
+  cfg.planner_params.clear();
+  EXPECT_EQ(plannerParamsFor(sc, cfg), (PlannerParams{{"gain_range_m", "2.5"}}));
+}
+
 TEST(ObservableVolume, EmptyBoxRoomIsTheWholeBox) {
   BoxWorld w(Aabb{Vec3(0, 0, 0), Vec3(4, 3, 2)});
   Scene s;
@@ -234,6 +250,27 @@ TEST(ExplorationRun, ShortDeterministicRunReplaysExploresTheRoomAndWritesItsOutp
   EXPECT_FALSE(s["wall_time_s"]);  // wall clock only in timing.json for deterministic runs
   const YAML::Node t = YAML::LoadFile((out_a / "timing.json").string());
   EXPECT_GT(t["real_time_factor"].as<double>(), 0.0);
+  // Where the wall time went: every stage the run has took some, and they add up to it.
+  for (const char* stage : {"render", "noise", "map_integration", "distance_field", "planning", "mission", "control",
+                            "dynamics", "reconstruction", "recall_scoring", "volume_scoring", "final_scoring"})
+    EXPECT_GT(t["stages_s"][stage].as<double>(), 0.0) << stage;
+  // splat reads voxplore's map: its observe() returns at once; no onboard binary.
+  EXPECT_LT(t["stages_s"]["planner_map"].as<double>(), 0.01 * t["wall_time_s"].as<double>());
+  EXPECT_EQ(t["stages_s"]["link"].as<double>(), 0.0);
+  double staged = 0.0;
+  for (const auto& kv : t["stages_s"]) staged += kv.second.as<double>();
+  EXPECT_EQ(t["stages_s"].size(), 15u);
+  EXPECT_NEAR(staged, t["wall_time_s"].as<double>(), 1e-6 * t["wall_time_s"].as<double>() + 1e-6);
+  EXPECT_NEAR(t["planning_compute_s"].as<double>(), t["stages_s"]["planning"].as<double>(),
+              0.01 * t["planning_compute_s"].as<double>() + 1e-3);
+  EXPECT_GT(t["peak_resident_bytes"].as<double>(), 1e6);
+  std::uint64_t on_disk = 0;
+  for (const char* f : {"volume.csv", "iterations.csv", "trajectory.csv", "recall.csv", "summary.json",
+                        "reconstruction.ply", "map.vxm", "occupied.ply"}) {
+    EXPECT_EQ(t["files_bytes"][f].as<std::uint64_t>(), fs::file_size(out_a / f)) << f;
+    on_disk += fs::file_size(out_a / f);
+  }
+  EXPECT_EQ(t["output_bytes"].as<std::uint64_t>(), on_disk);
   const OccupancyMap m = loadMap((out_a / "map.vxm").string());
   EXPECT_NEAR(m.exploredVolume_m3(), a.result.explored_m3, 1e-6);
   for (const fs::path& p : {out_a, out_b, out_c}) fs::remove_all(p);

@@ -242,6 +242,27 @@ TEST(SceneFile, WideCameraLimitsAndBudget) {
   EXPECT_EQ(sc.time_budget_s, 600.0);
 }
 
+// A scene may carry the benchmark's settings of some planners (ExplorationRun applies them).
+TEST(SceneFile, PlannerSettingsPerPlannerAndTheirErrors) {
+  const Scene sc = loadScene(writeFile("planner_params.yaml", mazeYaml() +
+                                           "planner_params:\n  aep: {gain_zero: 5, frontier_gain: 3}\n"
+                                           "  nbvp: {gain_range_m: 2.5}\n"));
+  ASSERT_EQ(sc.planner_params.size(), 2u);
+  EXPECT_EQ(sc.planner_params.at("aep").at("gain_zero"), "5");
+  EXPECT_EQ(sc.planner_params.at("aep").at("frontier_gain"), "3");
+  EXPECT_EQ(sc.planner_params.at("nbvp").at("gain_range_m"), "2.5");
+  EXPECT_TRUE(loadScene(writeFile("no_planner_params.yaml", mazeYaml())).planner_params.empty());
+
+  std::string msg = sceneError("pp_seq", mazeYaml() + "planner_params: [aep]\n");
+  EXPECT_TRUE(contains(msg, "planner_params: expected a map of planner name to its settings")) << msg;
+  msg = sceneError("pp_value", mazeYaml() + "planner_params:\n  aep: 5\n");
+  EXPECT_TRUE(contains(msg, "planner_params.aep: expected a map of settings")) << msg;
+  msg = sceneError("pp_nested", mazeYaml() + "planner_params:\n  aep: {gain_zero: [1, 2]}\n");
+  EXPECT_TRUE(contains(msg, "planner_params.aep.gain_zero: expected a scalar setting")) << msg;
+  msg = sceneError("pp_name", mazeYaml() + "planner_params:\n  \"a ep\": {gain_zero: 1}\n");
+  EXPECT_TRUE(contains(msg, "planner_params.a ep: a planner name uses only")) << msg;
+}
+
 TEST(SceneFile, SyntaxErrorNamesFileAndLine) {
   const std::string msg = sceneError("syntax", replaced(mazeYaml(), "  max: [10.1, 10.1, 2.5]\n", "  max: [10.1, 10.1, 2.5\n"));
   EXPECT_TRUE(contains(msg, "YAML syntax error")) << msg;

@@ -521,6 +521,7 @@ int main(int argc, char** argv) {
       }
     }
 
+    const auto preparation0 = std::chrono::steady_clock::now();
     TriangleMesh mesh;
     const sim::Scene scene = sim::builtinScene(scene_arg, sceneDir(), &mesh);
     if (!write_onboard_config.empty()) {
@@ -562,6 +563,7 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
     sim::ExplorationRun run(scene, mesh, cfg, obs, cfg.reconstruction ? &gt : nullptr);
+    run.setPreparationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - preparation0).count());
     // The viewer: a live server and/or a recording of the same channels.
     const std::unique_ptr<apps::Viewer> viewer =
         apps::openViewer(viewer_args, "voxplore-sim " + scene.name, (fs::path(out_dir) / "run.mcap").string());

@@ -1,5 +1,6 @@
 #include "sim/eval/run_outputs.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include "voxplore/core/error.hpp"
 #include "voxplore/core/atomic_file.hpp"
 #include "voxplore/core/map_io.hpp"
+#include "voxplore/core/memory_budget.hpp"
 #include "voxplore/recon/mesh_ply.hpp"
 
 namespace voxplore::sim {
@@ -109,6 +111,24 @@ std::string summaryJson(const ExplorationRunResult& r) {
   return o.str();
 }
 
+std::vector<std::pair<const char*, double>> ExplorationRunResult::StageTimes::named() const {
+  return {{"render", render},
+          {"noise", noise},
+          {"map_integration", map_integration},
+          {"planner_map", planner_map},
+          {"distance_field", distance_field},
+          {"planning", planning},
+          {"mission", mission},
+          {"control", control},
+          {"dynamics", dynamics},
+          {"reconstruction", reconstruction},
+          {"recall_scoring", recall_scoring},
+          {"volume_scoring", volume_scoring},
+          {"final_scoring", final_scoring},
+          {"link", link},
+          {"other", other}};
+}
+
 void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, const std::string& out_dir,
                      const ReconstructionTsdf* reconstruction) {
   namespace fs = std::filesystem;
@@ -116,6 +136,7 @@ void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, con
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (!fs::is_directory(dir)) throw Error("cannot create output folder " + out_dir + ": " + ec.message());
+  const auto output0 = std::chrono::steady_clock::now();
 
   {
     const fs::path p = dir / "volume.csv";
@@ -164,13 +185,6 @@ void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, con
     });
   }
   {
-    const fs::path p = dir / "timing.json";
-    writeFileAtomically(p.string(), [&](std::ostream& f) {
-    f << "{\n  \"wall_time_s\": " << num(r.wall_time_s) << ",\n  \"real_time_factor\": " << num(r.real_time_factor)
-      << ",\n  \"planning_compute_s\": " << num(r.planning_compute_s) << "\n}\n";
-    });
-  }
-  {
     const fs::path p = dir / "recall.csv";
     writeFileAtomically(p.string(), [&](std::ostream& f) {
     f << "t_s,recall,reconstructed_points\n";
@@ -188,6 +202,33 @@ void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, con
   // fails (disk full, killed) leaves the previous file or none, never half of one.
   saveMap(map, (dir / "map.vxm").string());
   writeVoxelsPly(map, VoxelSelection::kOccupied, (dir / "occupied.ply").string());
+  const double output_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - output0).count();
+
+  // Last, with what the others took: wall time per stage, peak memory and the files' sizes.
+  std::vector<std::pair<std::string, std::uint64_t>> sizes;
+  std::uint64_t total = 0;
+  for (const char* name : {"volume.csv", "iterations.csv", "trajectory.csv", "recall.csv", "summary.json",
+                           "reconstruction.ply", "map.vxm", "occupied.ply"}) {
+    const std::uintmax_t n = fs::file_size(dir / name, ec);
+    if (ec) continue;  // not written by this run (recall.csv, reconstruction.ply)
+    sizes.emplace_back(name, static_cast<std::uint64_t>(n));
+    total += static_cast<std::uint64_t>(n);
+  }
+  const fs::path p = dir / "timing.json";
+  writeFileAtomically(p.string(), [&](std::ostream& f) {
+    f << "{\n  \"wall_time_s\": " << num(r.wall_time_s) << ",\n  \"real_time_factor\": " << num(r.real_time_factor)
+      << ",\n  \"planning_compute_s\": " << num(r.planning_compute_s);
+    f << ",\n  \"preparation_s\": " << num(r.preparation_s);
+    f << ",\n  \"stages_s\": {";
+    const auto stages = r.stages.named();
+    for (std::size_t i = 0; i < stages.size(); ++i)
+      f << (i ? ", " : "") << '"' << stages[i].first << "\": " << num(stages[i].second);
+    f << "},\n  \"output_s\": " << num(output_s);
+    f << ",\n  \"peak_resident_bytes\": " << peakResidentBytes();
+    f << ",\n  \"output_bytes\": " << total << ",\n  \"files_bytes\": {";
+    for (std::size_t i = 0; i < sizes.size(); ++i) f << (i ? ", " : "") << '"' << sizes[i].first << "\": " << sizes[i].second;
+    f << "}\n}\n";
+  });
 }
 
 }  // namespace voxplore::sim

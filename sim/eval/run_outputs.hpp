@@ -93,6 +93,18 @@ struct ExplorationRunResult {
   std::vector<std::pair<std::string, double>> planner_stats;
   double wall_time_s = 0.0;
   double real_time_factor = 0.0;     ///< sim_duration / wall_time
+  /// Wall time of the loop per stage, s: timing.json's "stages_s" (docs/outputs.md).
+  struct StageTimes {
+    double render = 0, noise = 0, map_integration = 0, planner_map = 0, distance_field = 0, planning = 0,
+           mission = 0, control = 0, dynamics = 0, reconstruction = 0, recall_scoring = 0, volume_scoring = 0,
+           final_scoring = 0, link = 0;
+    double other = 0;  ///< wall_time_s less the others
+    /// (name, seconds) in the documented order.
+    std::vector<std::pair<const char*, double>> named() const;
+  } stages;
+  /// Before the loop: loading the scene, the observable volume and the ground truth, s (the
+  /// application measures it; 0 if not).
+  double preparation_s = 0.0;
 
   /// Reconstruction scores at the end (thesis eq. 3.5–3.11); `scored` false without a ground
   /// truth or with the reconstruction off.

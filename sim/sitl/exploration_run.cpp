@@ -29,6 +29,20 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+/// Adds the wall time from its construction to its destruction to `*acc`: one stage's share
+/// of a run (timing.json's "stages_s").
+class StageTimer {
+ public:
+  explicit StageTimer(double* acc) : acc_(acc), t0_(Clock::now()) {}
+  ~StageTimer() { *acc_ += secondsSince(t0_); }
+  StageTimer(const StageTimer&) = delete;
+  StageTimer& operator=(const StageTimer&) = delete;
+
+ private:
+  double* acc_;
+  Clock::time_point t0_;
+};
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -58,6 +72,7 @@ struct ExplorationRun::Impl {
   viz::LiveView* view = nullptr;
   Mission mission;
   ExplorationRunResult result;
+  ExplorationRunResult::StageTimes& stages = result.stages;  ///< timing.json's "stages_s"
   /// Voxels the body-sphere step marked free before any sensor saw them: known, not
   /// observed, until a depth frame updates them (their weight then exceeds the step's 1).
   std::vector<std::uint8_t> body_cleared;
@@ -113,7 +128,7 @@ struct ExplorationRun::Impl {
     // With the onboard binary, only the newest reference is known: the preview holds it.
     controller->setReferencePreview([this](TimeNs t) { return link || cfg.full_mission ? link_reference : mission.previewAt(t); });
     registerBuiltinPlanners();
-    planner = PlannerRegistry::instance().create(cfg.planner, cfg.planner_params);
+    planner = PlannerRegistry::instance().create(cfg.planner, plannerParamsFor(s, cfg));
     const OccupancyMap& map = mapper.map();
     if (observable.dims[0] != map.dims().x() || observable.dims[1] != map.dims().y() ||
         observable.dims[2] != map.dims().z() || observable.mask.size() != map.numVoxels())
@@ -248,6 +263,7 @@ struct ExplorationRun::Impl {
 
   /// A return path for the full mission, charged like a planner iteration.
   void thinkReturn(std::int64_t k, const ReturnRequest& request) {
+    const StageTimer stage(&stages.planning);
     const Clock::time_point t0 = Clock::now();
     mapper.refreshNow();
     pending_return = planReturnPath(supervisor->returnContext(request, mapper), request.to_W);
@@ -266,6 +282,7 @@ struct ExplorationRun::Impl {
     // Charged from here: the distance-field refresh that lets the planner see the map of now
     // is on the planning path (the periodic refreshes in flight belong to the mapping, which
     // runs beside the flight on the vehicle and is not charged).
+    const StageTimer stage(&stages.planning);
     const Clock::time_point t0 = Clock::now();
     mapper.refreshNow();
     const PlanningContext ctx = mission.planningContext(request, mapper);
@@ -419,9 +436,12 @@ struct ExplorationRun::Impl {
         R_E = R_E_now;
         e_W = e_now;
         have_error = true;
-        cleared_now.clear();
-        mapper.clearSphere(T_WB_est.translation(), params.collision_radius_m, &cleared_now);
-        for (const std::size_t i : cleared_now) body_cleared[i] = 1;
+        {
+          const StageTimer stage(&stages.map_integration);
+          cleared_now.clear();
+          mapper.clearSphere(T_WB_est.translation(), params.collision_radius_m, &cleared_now);
+          for (const std::size_t i : cleared_now) body_cleared[i] = 1;
+        }
         result.distance_flown_m += (s.p_W - last_p).norm();
         last_p = s.p_W;
         PoseSample ps;
@@ -448,12 +468,22 @@ struct ExplorationRun::Impl {
       }
       if (link && !fc_sitl && k % vehicle_every == 0) link->sendVehicle(link_t0 + t, true, landed);
       if (k % depth_every == 0) {
-        depth_camera.render(T_WB_true * T_BC, &ideal);
-        depth_noise.apply(ideal, &noisy);
+        {
+          const StageTimer stage(&stages.render);
+          depth_camera.render(T_WB_true * T_BC, &ideal);
+        }
+        {
+          const StageTimer stage(&stages.noise);
+          depth_noise.apply(ideal, &noisy);
+        }
         ++result.depth_frames;
         result.depth_pixels_out_of_range += depth_noise.lastOutOfRange();
-        mapper.integrate(noisy, T_WB_est * T_BC);
+        {
+          const StageTimer stage(&stages.map_integration);
+          mapper.integrate(noisy, T_WB_est * T_BC);
+        }
         if (!link) {
+          const StageTimer stage(&stages.planner_map);
           // Planners with a map of their own (NBVP, AEP) take the same frame.
           DepthObservation obs;
           obs.depth_m = &noisy;
@@ -463,19 +493,35 @@ struct ExplorationRun::Impl {
           obs.deterministic = cfg.deterministic;
           planner->observe(obs);
         }
-        if (link) link->sendDepth(link_t0 + t, noisy, camera.config());
+        if (link) {
+          const StageTimer stage(&stages.link);
+          link->sendDepth(link_t0 + t, noisy, camera.config());
+        }
         if (view) view->onDepth(t, noisy);
         if (supervisor) supervisor->onDepth(t);
-        if (cfg.reconstruction && k % recon_every == 0) recon.integrate(noisy, camera, T_WB_est * T_BC);
+        if (cfg.reconstruction && k % recon_every == 0) {
+          const StageTimer stage(&stages.reconstruction);
+          recon.integrate(noisy, camera, T_WB_est * T_BC);
+        }
       }
-      if (scoring && k % recall_every == 0) result.recall.push_back(recallNow(static_cast<double>(k) * dt));
+      if (scoring && k % recall_every == 0) {
+        const StageTimer stage(&stages.recall_scoring);
+        result.recall.push_back(recallNow(static_cast<double>(k) * dt));
+      }
       // The committed flight is judged again on every refreshed map: a surface seen since it
       // was planned stops it, and the vehicle plans again from where it is.
-      if (mapper.refreshIfDue(t) && !link) {
+      bool refreshed = false;
+      {
+        const StageTimer stage(&stages.distance_field);
+        refreshed = mapper.refreshIfDue(t);
+      }
+      if (refreshed && !link) {
+        const StageTimer stage(&stages.mission);
         if (supervisor) supervisor->stopIfUnsafe(t, mapper.map());
         else mission.stopIfUnsafe(t, mapper.map(), T_WB_est.translation());
       }
       if (k % vol_every == 0) {
+        const StageTimer stage(&stages.volume_scoring);
         const double observed_m3 = observedM3();
         result.volume.push_back({static_cast<double>(k) * dt, map.exploredVolume_m3(), observed_m3, result.distance_flown_m});
         if (view) {
@@ -511,7 +557,9 @@ struct ExplorationRun::Impl {
           if (view && !thinking_return) view->onPlan(t, pending);
           thinking_return = false;
         }
+        const Clock::time_point mission0 = Clock::now();
         const FlightOutput out = supervisor->update(t);
+        stages.mission += secondsSince(mission0);
         if (out.planning) think(k, *out.planning);
         if (out.return_path) thinkReturn(k, *out.return_path);
         cmd.reference = flightControllerReference(out.command, out.reference, s);
@@ -538,7 +586,10 @@ struct ExplorationRun::Impl {
           mission.onPlan(pending, t);
           if (view) view->onPlan(t, pending);
         }
-        cmd = mission.update(t, T_WB_est);
+        {
+          const StageTimer stage(&stages.mission);
+          cmd = mission.update(t, T_WB_est);
+        }
         if (cmd.planning) think(k, *cmd.planning);
         if (cmd.done) break;
       }
@@ -551,6 +602,7 @@ struct ExplorationRun::Impl {
         ctrl_state.p_W = T_WB_est.translation();
         ctrl_state.R_WB = T_WB_est.linear();
       }
+      const Clock::time_point control0 = Clock::now();
       const MultirotorSetpoint sp = controller->update(cmd.reference, ctrl_state, t);
       // A controller failing solve after solve (10 in a row: 0.1 s of the NMPC) asks the
       // mission to hold; the fallback flies the hold.
@@ -567,7 +619,11 @@ struct ExplorationRun::Impl {
       // The flight controller's inner loop runs on its own attitude and rates (its IMU), not
       // on the odometry.
       quad.commandRotorSpeeds(attitude_loop ? attitude_loop->update(sp, s.multirotor(), dt) : sp.rotor_speeds_radps);
-      if (!quad.step(dt)) {
+      const Clock::time_point dynamics0 = Clock::now();
+      stages.control += std::chrono::duration<double>(dynamics0 - control0).count();
+      const bool stepped = quad.step(dt);
+      stages.dynamics += secondsSince(dynamics0);
+      if (!stepped) {
         mission.abort("collision");
         result.end_reason = "collision";
         ++k;
@@ -626,6 +682,7 @@ struct ExplorationRun::Impl {
     result.controller_fallbacks = controller->fallbacks();
     if (planner) result.planner_stats = planner->statistics();
     if (scoring) {
+      const StageTimer stage(&stages.final_scoring);
       // The map's truth for RMSE is the scene mesh (eq. 3.10); recall etc. use the ground truth.
       result.reconstruction = scoreReconstruction(recon.surfacePoints(), *ground_truth_index, scene_mesh);
       result.scored = true;
@@ -641,10 +698,20 @@ struct ExplorationRun::Impl {
     }
     result.wall_time_s = secondsSince(wall0);
     result.real_time_factor = t_end / std::max(result.wall_time_s, 1e-9);
+    double staged = 0.0;
+    for (const auto& st : stages.named()) staged += st.second;
+    stages.other = std::max(0.0, result.wall_time_s - staged);
     if (progress)
       progress(RunProgress{t_end, result.explored_m3, result.coverage, result.real_time_factor, "done"});
   }
 };
+
+PlannerParams plannerParamsFor(const Scene& scene, const ExplorationRunConfig& config) {
+  PlannerParams p;
+  if (const auto it = scene.planner_params.find(config.planner); it != scene.planner_params.end()) p = it->second;
+  for (const auto& [k, v] : config.planner_params) p[k] = v;
+  return p;
+}
 
 MultirotorState estimatedState(const MultirotorState& truth, const OdometryError& err) {
   MultirotorState est;
@@ -722,6 +789,8 @@ void ExplorationRun::setOnboardLink(OnboardLink* link) {
 }
 
 void ExplorationRun::setLiveView(viz::LiveView* view) { impl_->view = view; }
+
+void ExplorationRun::setPreparationTime(double seconds) { impl_->result.preparation_s = seconds; }
 
 const ExplorationRunResult& ExplorationRun::run(const ProgressCallback& progress) {
   if (!impl_->result.end_reason.empty()) throw InvalidArgument("ExplorationRun::run() may be called only once");

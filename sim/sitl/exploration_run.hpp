@@ -56,6 +56,10 @@ struct OdometryError {
 /// attitude through E, and their exact time derivatives, velocity and body rates.
 MultirotorState estimatedState(const MultirotorState& truth, const OdometryError& err);
 
+/// The planner settings of a run: the scene's for its planner (Scene::planner_params), with
+/// the run config's planner_params over them key by key.
+PlannerParams plannerParamsFor(const Scene& scene, const ExplorationRunConfig& config);
+
 /// What a run of a scene needs in memory, estimated before anything is allocated.
 struct RunMemoryEstimate {
   std::array<std::int64_t, 3> dims{};  ///< voxels per axis of the map grid
@@ -106,6 +110,9 @@ class ExplorationRun {
   /// frames, the map, the plans and the status go to `view` (which must outlive run()). It
   /// only reads: a run with a view flies exactly as one without. Call before run().
   void setLiveView(viz::LiveView* view);
+  /// What preparing the run took before it was constructed (loading the scene, the observable
+  /// volume, the ground truth), s: reported in timing.json.
+  void setPreparationTime(double seconds);
   const ExplorationRunResult& run(const ProgressCallback& progress = {});
   const ExplorationRunResult& result() const;
   const voxplore::OccupancyMap& map() const;

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "lcm_convert.hpp"
+#include "sim/sitl/exploration_run.hpp"
 
 namespace voxplore::sim {
 
@@ -58,9 +59,9 @@ std::string onboardConfigText(const Scene& scene, const ExplorationRunConfig& c,
       out += ", device: \"" + fc.device + "\", baud: " + std::to_string(fc.baud);
     out += ", takeoff_height_m: 0.8}\n";
   }
-  if (!c.planner_params.empty()) {
+  if (const PlannerParams params = plannerParamsFor(scene, c); !params.empty()) {
     out += "planner_params:\n";
-    for (const auto& [k, v] : c.planner_params) out += "  " + k + ": \"" + v + "\"\n";
+    for (const auto& [k, v] : params) out += "  " + k + ": \"" + v + "\"\n";
   }
   return out;
 }

@@ -125,6 +125,7 @@ class SceneReader {
     return prefix.empty() ? key : prefix + "." + key;
   }
 
+ public:
   static std::string kindOf(const YAML::Node& node) {
     if (!node.IsDefined() || node.IsNull()) return "nothing";
     if (node.IsSequence()) return "a sequence of " + std::to_string(node.size()) + " items";
@@ -211,7 +212,7 @@ Scene parseSceneText(const std::string& text, const std::string& yaml_path) {
   }
   const std::vector<std::string> top = {"name",   "description", "mesh",       "box",         "caps",
                                         "start",  "resolution",  "camera",     "limits",      "time_budget",
-                                        "collision_radius", "sealed"};
+                                        "collision_radius", "sealed", "planner_params"};
   if (!root.IsDefined() || root.IsNull()) throw FormatError(yaml_path + ": empty scene file (expected a map with keys " + join(top) + ")");
   rd.requireMap(root, "", top);
 
@@ -284,6 +285,22 @@ Scene parseSceneText(const std::string& text, const std::string& yaml_path) {
   if (root["collision_radius"].IsDefined())
     sc.collision_radius_m = rd.numberIn(root["collision_radius"], "collision_radius", 0.05, 2.0, "m");
   if (root["sealed"].IsDefined()) sc.sealed = rd.boolean(root["sealed"], "sealed");
+  if (const YAML::Node pp = root["planner_params"]; pp.IsDefined()) {
+    if (!pp.IsMap()) rd.fail(pp, "planner_params", "expected a map of planner name to its settings, got " + SceneReader::kindOf(pp));
+    for (const auto& planner : pp) {
+      const std::string name = rd.string(planner.first, "planner_params");
+      const std::string key = "planner_params." + name;
+      if (!validName(name)) rd.fail(planner.first, key, "a planner name uses only A-Z a-z 0-9 _ -");
+      if (sc.planner_params.count(name)) rd.fail(planner.first, key, "given twice");
+      if (!planner.second.IsMap()) rd.fail(planner.second, key, "expected a map of settings, got " + SceneReader::kindOf(planner.second));
+      std::map<std::string, std::string>& out = sc.planner_params[name];
+      for (const auto& kv : planner.second) {
+        const std::string k = rd.string(kv.first, key);
+        if (!kv.second.IsScalar()) rd.fail(kv.second, key + "." + k, "expected a scalar setting, got " + SceneReader::kindOf(kv.second));
+        if (!out.emplace(k, kv.second.Scalar()).second) rd.fail(kv.first, key + "." + k, "given twice");
+      }
+    }
+  }
 
   if (sc.mesh.isGenerated()) {
     // The generator closes its mesh with its own box; a different box in the file would

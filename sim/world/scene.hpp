@@ -69,6 +69,10 @@ struct Scene {
   double time_budget_s = 1860.0;     ///< 31 min (DESIGN §8)
   double collision_radius_m = 0.3;   ///< mav radius (DESIGN §8)
   bool sealed = true;                ///< false for open scenes (POWERPLANT): the box bounds flight, not sight
+  /// The benchmark's settings of a planner on this scene, by planner name (as FLYBO set each
+  /// method up for each scene, thesis §4.1): applied under the run's own planner_params, which
+  /// win key by key. The planner checks the keys and values when it is created.
+  std::map<std::string, std::map<std::string, std::string>> planner_params;
 
   CameraConfig cameraConfig() const { return cameraConfigOf(camera); }
 };

@@ -103,6 +103,12 @@ MemoryLimit tightestMemoryLimit(const MemoryReadings& r) {
 
 MemoryLimit memoryLimit() { return tightestMemoryLimit(readMemory()); }
 
+std::uint64_t peakResidentBytes() {
+  struct rusage u {};
+  if (getrusage(RUSAGE_SELF, &u) != 0 || u.ru_maxrss < 0) return 0;
+  return static_cast<std::uint64_t>(u.ru_maxrss) * 1024u;  // Linux reports KiB
+}
+
 void requireMemory(const std::string& what, std::uint64_t bytes) {
   const MemoryLimit lim = memoryLimit();
   if (bytes <= lim.bytes) return;

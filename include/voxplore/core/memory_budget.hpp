@@ -50,6 +50,10 @@ MemoryLimit memoryLimit();
 /// when `bytes` exceeds memoryLimit().bytes.
 void requireMemory(const std::string& what, std::uint64_t bytes);
 
+/// The largest resident set this process has had so far, bytes (getrusage's ru_maxrss); 0
+/// where it cannot be read.
+std::uint64_t peakResidentBytes();
+
 /// "3.04 GB" (decimal gigabytes, three significant digits; "412 MB" below 1 GB).
 std::string formatBytes(std::uint64_t bytes);
 
