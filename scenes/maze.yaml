@@ -17,6 +17,8 @@ camera: flybo
 limits: {v_max: 1.5, a_max: 2.5, yaw_rate: 1.5707963267948966}
 time_budget: 1860
 # The benchmark's settings of planners on this scene (docs/decisions.md, "Planner settings per
-# scene"): AEP's gain thresholds scaled to what a 2 m x 2.5 m corridor can show.
+# scene"): AEP's gain thresholds scaled to what a 2 m x 2.5 m corridor can show, NBVP's gain
+# range the camera's.
 planner_params:
   aep: {gain_zero: 5, frontier_gain: 3}
+  nbvp: {gain_range_m: 5}
