@@ -130,6 +130,57 @@ TEST(Reconstruction, MarchingTetrahedraOfASphereHaveItsAreaAndVolumeWithinOnePer
   EXPECT_NEAR(volume / (4.0 / 3.0 * kPi * R * R * R), 1.0, 0.01);  // > 0: normals point out
   // Surface points lie on the sphere within the interpolation error.
   for (const Vec3& p : tsdf.surfacePoints()) ASSERT_NEAR((p - c).norm(), R, 0.2 * h);
+  // The run's output mesh, clustered at two voxels: a quarter of the vertices or fewer, the
+  // same sphere within 3 % of area and volume, every vertex within a cell of it.
+  const TriangleMesh small = clusterVertices(mesh, 2.0 * h);
+  std::printf("clustered at %.0f mm: %zu of %zu vertices, %zu triangles, area error %.3f %%, volume error %.3f %%\n",
+              2e3 * h, small.vertices.size(), mesh.vertices.size(), small.numTriangles(),
+              100 * (meshArea(small) / (4 * kPi * R * R) - 1), 100 * (meshVolume(small) / (4.0 / 3.0 * kPi * R * R * R) - 1));
+  EXPECT_LE(small.vertices.size(), mesh.vertices.size() / 4 + 1);
+  EXPECT_NEAR(meshArea(small) / (4 * kPi * R * R), 1.0, 0.03);
+  EXPECT_NEAR(meshVolume(small) / (4.0 / 3.0 * kPi * R * R * R), 1.0, 0.03);
+  for (const Vec3f& v : small.vertices) ASSERT_NEAR((v.cast<double>() - c).norm(), R, 2.0 * h);
+}
+
+// Vertex clustering of a 1 cm grid at 5 cm: one vertex per 5 × 5 block at its centre, two
+// triangles at each corner where four blocks meet, orientation kept.
+TEST(Reconstruction, VertexClusteringOfAGridKeepsOneVertexPerCellAndTheCornerTriangles) {
+  TriangleMesh grid;
+  const int n = 100;  // vertices per side, at 0.005 + 0.01 i: never on a 5 cm cell face
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) grid.vertices.push_back(Vec3f(0.005f + 0.01f * i, 0.005f + 0.01f * j, 0.25f));
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const std::uint32_t a = j * n + i, b = a + 1, c = a + n + 1, d = a + n;
+      grid.triangles.push_back({a, b, c});
+      grid.triangles.push_back({a, c, d});
+    }
+  const TriangleMesh m = clusterVertices(grid, 0.05);
+  ASSERT_EQ(m.vertices.size(), 400u);      // 20 × 20 cells
+  ASSERT_EQ(m.numTriangles(), 19u * 19u * 2u);  // the quads over the 19 × 19 inner corners
+  EXPECT_NO_THROW(m.validate());
+  for (const Vec3f& v : m.vertices) {
+    // Each at the mean of its block: 0.025 + 0.05 k.
+    const double kx = (v.x() - 0.025) / 0.05, ky = (v.y() - 0.025) / 0.05;
+    EXPECT_NEAR(kx, std::round(kx), 1e-4);
+    EXPECT_NEAR(ky, std::round(ky), 1e-4);
+    EXPECT_FLOAT_EQ(v.z(), 0.25f);
+  }
+  for (const auto& t : m.triangles) {
+    const Vec3 p0 = m.vertices[t[0]].cast<double>(), p1 = m.vertices[t[1]].cast<double>(), p2 = m.vertices[t[2]].cast<double>();
+    EXPECT_GT((p1 - p0).cross(p2 - p0).z(), 0.0);  // still facing +z
+  }
+  // The clustered square spans the block centres: 0.95 m on a side.
+  EXPECT_NEAR(meshArea(m), 0.95 * 0.95, 1e-6);
+  // Repeated triangles are kept once, a cell finer than the grid changes nothing.
+  TriangleMesh twice = grid;
+  twice.append(grid);
+  EXPECT_EQ(clusterVertices(twice, 0.05).numTriangles(), m.numTriangles());
+  const TriangleMesh fine = clusterVertices(grid, 0.001);
+  EXPECT_EQ(fine.vertices.size(), grid.vertices.size());
+  EXPECT_EQ(fine.numTriangles(), grid.numTriangles());
+  EXPECT_THROW(clusterVertices(grid, 0.0), InvalidArgument);
+  EXPECT_THROW(clusterVertices(grid, std::nan("")), InvalidArgument);
 }
 
 // --- integration -------------------------------------------------------------------------------

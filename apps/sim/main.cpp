@@ -291,6 +291,13 @@ int main(int argc, char** argv) {
   app.add_flag("--no-reconstruction", no_reconstruction, "no reconstruction TSDF and no recall / F-score / RMSE");
   app.add_flag("--quiet", quiet, "no progress line");
   app.add_flag("--list", list, "list the known scenes and planners, then exit");
+  std::string mesh_kind;
+  app.add_option("--mesh", mesh_kind, "final (reconstruction.ply at the end; the default) or none")
+      ->check(CLI::IsMember({"none", "final"}));
+  double mesh_cluster = -1.0;
+  app.add_option("--mesh-cluster", mesh_cluster,
+                 "reconstruction.ply's vertices clustered in cubes of this size, m (0: the full mesh; default 0.03, the reconstruction voxel)")
+      ->check(CLI::Range(0.0, 1.0));
   std::string mission_kind;
   app.add_option("--mission", mission_kind,
                  "benchmark (hover at completion or at the budget; the default) or full (take off, explore, return, land)")
@@ -490,6 +497,8 @@ int main(int argc, char** argv) {
     if (control_on_odometry) cfg.control_on_odometry = true;
     if (no_noise) cfg.depth_noise = cfg.odometry_noise = false;
     if (no_reconstruction) cfg.reconstruction = false;
+    if (!mesh_kind.empty()) cfg.write_mesh = mesh_kind == "final";
+    if (mesh_cluster >= 0.0) cfg.mesh_cluster_m = mesh_cluster;
     if (!mission_kind.empty()) cfg.full_mission = mission_kind == "full";
     if (!fc_settings.autopilot.empty() && !onboard && write_onboard_config.empty()) {
       std::fprintf(stderr, "error: --fc emulates the flight controller of SITL over MAVLink: it needs --onboard or "
@@ -639,7 +648,8 @@ int main(int argc, char** argv) {
                   100.0 * f.busy_in_s / d, 100.0 * f.busy_out_s / d, static_cast<unsigned long long>(f.rx_overruns),
                   static_cast<unsigned long long>(fc_sitl->offboardLosses()));
     }
-    sim::writeRunOutputs(r, run.map(), out_dir, cfg.reconstruction ? &run.reconstruction() : nullptr);
+    sim::writeRunOutputs(r, run.map(), out_dir, cfg.reconstruction && cfg.write_mesh ? &run.reconstruction() : nullptr,
+                         cfg.mesh_cluster_m);
     if (!no_plot) plotRun(out_dir);
     if (viewer) std::printf("viewer: %s\n", viewer->finish(out_dir, r.sim_duration_s).c_str());
 

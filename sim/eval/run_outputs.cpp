@@ -130,7 +130,7 @@ std::vector<std::pair<const char*, double>> ExplorationRunResult::StageTimes::na
 }
 
 void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, const std::string& out_dir,
-                     const ReconstructionTsdf* reconstruction) {
+                     const ReconstructionTsdf* reconstruction, double mesh_cluster_m) {
   namespace fs = std::filesystem;
   const fs::path dir(out_dir);
   std::error_code ec;
@@ -196,7 +196,9 @@ void writeRunOutputs(const ExplorationRunResult& r, const OccupancyMap& map, con
     });
   }
   if (reconstruction) {
-    writeMeshPly(reconstruction->extractMesh(), (dir / "reconstruction.ply").string());
+    const TriangleMesh full = reconstruction->extractMesh();
+    writeMeshPly(mesh_cluster_m > 0.0 ? clusterVertices(full, mesh_cluster_m) : full,
+                 (dir / "reconstruction.ply").string());
   }
   // Each file is written to "<name>.tmp" and renamed over <name> once complete: a run that
   // fails (disk full, killed) leaves the previous file or none, never half of one.

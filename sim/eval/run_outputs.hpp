@@ -122,11 +122,13 @@ struct ExplorationRunResult {
 
 /// Writes volume.csv, recall.csv, iterations.csv, trajectory.csv, summary.json and
 /// timing.json into `out_dir` (created if missing), plus map.vxm and occupied.ply from `map`
-/// and reconstruction.ply from `reconstruction` (if given). In deterministic
+/// and reconstruction.ply from `reconstruction` (if given; its vertices clustered in cubes of
+/// mesh_cluster_m when that is above 0, clusterVertices). In deterministic
 /// runs summary.json holds no wall-clock figure (they are in timing.json), so that two runs
 /// with one seed write identical summaries. Throws Error naming the file that failed.
 void writeRunOutputs(const ExplorationRunResult& result, const voxplore::OccupancyMap& map,
-                     const std::string& out_dir, const ReconstructionTsdf* reconstruction = nullptr);
+                     const std::string& out_dir, const ReconstructionTsdf* reconstruction = nullptr,
+                     double mesh_cluster_m = 0.0);
 
 /// summary.json's text.
 std::string summaryJson(const ExplorationRunResult& result);

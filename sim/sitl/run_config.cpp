@@ -48,6 +48,7 @@ void ExplorationRunConfig::validate() const {
   requireInRange("run_config", "max_failed_iterations", max_failed_iterations, 1, 1000);
   requireInRange("run_config", "reconstruction_rate_hz", reconstruction_rate_hz, 0.1, depth_rate_hz);
   requireInRange("run_config", "recall_period_s", recall_period_s, 0.1, 1e6);
+  requireInRange("run_config", "mesh_cluster_m", mesh_cluster_m, 0.0, 1.0);
   reconstruction_tsdf.validate();
   for (int a = 0; a < 3; ++a)
     requireInRange("run_config", std::string("camera_mount_m[") + "xyz"[a] + "]", camera_mount_m[a], -1.0, 1.0, "m");
@@ -139,6 +140,13 @@ ExplorationRunConfig parseRunConfigText(const std::string& text, const std::stri
     else if (key == "ground_truth_min_z_m") as(&c.ground_truth_min_z_m, "a number (metres)");
     else if (key == "ground_truth_max_z_m") as(&c.ground_truth_max_z_m, "a number (metres)");
     else if (key == "camera_tilt_rad") as(&c.camera_tilt_rad, "a number (radians)");
+    else if (key == "mesh") {
+      std::string m;
+      as(&m, "none or final");
+      if (m != "none" && m != "final") throw FormatError(where(v) + ": mesh '" + m + "' is unknown; known: none, final");
+      c.write_mesh = m == "final";
+    }
+    else if (key == "mesh_cluster_m") as(&c.mesh_cluster_m, "a number (metres)");
     else if (key == "mission") {
       std::string m;
       as(&m, "full or benchmark");
@@ -180,7 +188,7 @@ ExplorationRunConfig parseRunConfigText(const std::string& text, const std::stri
                         "depth_rate_hz, edf_period_s, volume_period_s, depth_noise, odometry_noise, "
                         "control_on_odometry, planning_margin_voxels, tracking_margin_m, edf_clip_m, planner_time_budget_s, render_threads, "
                         "max_failed_iterations, reconstruction, reconstruction_rate_hz, recall_period_s, reconstruction_voxel_m, "
-                        "reconstruction_truncation_m, ground_truth_min_z_m, ground_truth_max_z_m, camera_mount_m, camera_tilt_rad, mission");
+                        "reconstruction_truncation_m, ground_truth_min_z_m, ground_truth_max_z_m, camera_mount_m, camera_tilt_rad, mission, mesh, mesh_cluster_m");
     }
   }
   try {

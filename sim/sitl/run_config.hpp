@@ -68,6 +68,12 @@ struct ExplorationRunConfig {
   double reconstruction_rate_hz = 5.0;  ///< every 0.3 m of flight at 1.5 m/s
   double recall_period_s = 20.0;
   ReconstructionConfig reconstruction_tsdf;
+  /// reconstruction.ply at the end (mesh: final; none writes no mesh), its vertices clustered
+  /// in cubes of mesh_cluster_m (clusterVertices; default the reconstruction voxel, 77 MB for
+  /// a MAZE run; 0: the full mesh, a vertex per crossed voxel edge, 297 MB). [0, 1] m; the
+  /// scores use the full surface either way.
+  bool write_mesh = true;
+  double mesh_cluster_m = 0.03;
   /// Heights (world z, m) of the ground truth's viewpoints: restricts the scored surface to
   /// what is seen from the band a drone flies in. Default: every reachable height.
   double ground_truth_min_z_m = -std::numeric_limits<double>::infinity();

@@ -1,6 +1,8 @@
 #include "voxplore/recon/triangle_mesh.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <unordered_map>
 #include <limits>
 #include <string>
 
@@ -130,6 +132,69 @@ double meshVolume(const TriangleMesh& mesh) {
     v += p0.dot(p1.cross(p2)) / 6.0;
   }
   return v;
+}
+
+TriangleMesh clusterVertices(const TriangleMesh& mesh, double cell_m) {
+  if (!(cell_m > 0.0 && cell_m <= 1e3))
+    throw InvalidArgument("clusterVertices: cell_m = " + std::to_string(cell_m) + " is out of range; allowed: (0, 1000] m");
+  struct CellHash {
+    std::size_t operator()(const std::array<std::int64_t, 3>& c) const {
+      std::uint64_t h = static_cast<std::uint64_t>(c[0]) * 0x9E3779B97F4A7C15ull;
+      h ^= static_cast<std::uint64_t>(c[1]) * 0xC2B2AE3D27D4EB4Full + (h << 6) + (h >> 2);
+      h ^= static_cast<std::uint64_t>(c[2]) * 0x165667B19E3779F9ull + (h << 6) + (h >> 2);
+      return static_cast<std::size_t>(h);
+    }
+  };
+  std::unordered_map<std::array<std::int64_t, 3>, std::uint32_t, CellHash> cluster_of_cell;
+  cluster_of_cell.reserve(mesh.vertices.size() / 2 + 1);
+  std::vector<std::uint32_t> cluster(mesh.vertices.size());
+  std::vector<Vec3> sum;
+  std::vector<std::uint32_t> count;
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const Vec3 v = mesh.vertices[i].cast<double>();
+    std::array<std::int64_t, 3> c{};
+    for (int a = 0; a < 3; ++a) {
+      const double q = std::floor(v[a] / cell_m);
+      // A vertex too far out for the grid's integers (or not finite) keeps a cell of its own.
+      c[static_cast<std::size_t>(a)] = std::isfinite(q) && std::abs(q) < 4e18 ? static_cast<std::int64_t>(q) : 0;
+    }
+    if (!v.allFinite()) c = {std::numeric_limits<std::int64_t>::min(), static_cast<std::int64_t>(i), 0};
+    const auto [it, fresh] = cluster_of_cell.emplace(c, static_cast<std::uint32_t>(sum.size()));
+    if (fresh) {
+      sum.push_back(Vec3::Zero());
+      count.push_back(0);
+    }
+    cluster[i] = it->second;
+    sum[it->second] += v;
+    ++count[it->second];
+  }
+  TriangleMesh out;
+  out.vertices.reserve(sum.size());
+  for (std::size_t k = 0; k < sum.size(); ++k) out.vertices.push_back((sum[k] / count[k]).cast<float>());
+  // Triangles over three distinct clusters, each vertex set once (sorted keys, stable order).
+  std::vector<std::pair<std::array<std::uint32_t, 3>, std::size_t>> keyed;
+  keyed.reserve(mesh.triangles.size());
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    if (tri[0] >= cluster.size() || tri[1] >= cluster.size() || tri[2] >= cluster.size()) continue;
+    std::array<std::uint32_t, 3> c{cluster[tri[0]], cluster[tri[1]], cluster[tri[2]]};
+    if (c[0] == c[1] || c[1] == c[2] || c[0] == c[2]) continue;
+    std::array<std::uint32_t, 3> key = c;
+    std::sort(key.begin(), key.end());
+    keyed.emplace_back(key, t);
+  }
+  std::stable_sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::size_t> kept;
+  kept.reserve(keyed.size());
+  for (std::size_t i = 0; i < keyed.size(); ++i)
+    if (i == 0 || keyed[i].first != keyed[i - 1].first) kept.push_back(keyed[i].second);
+  std::sort(kept.begin(), kept.end());  // the input's order
+  out.triangles.reserve(kept.size());
+  for (const std::size_t t : kept) {
+    const auto& tri = mesh.triangles[t];
+    out.triangles.push_back({cluster[tri[0]], cluster[tri[1]], cluster[tri[2]]});
+  }
+  return out;
 }
 
 }  // namespace voxplore

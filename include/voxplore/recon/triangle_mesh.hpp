@@ -38,6 +38,14 @@ struct TriangleMesh {
   void validate() const;
 };
 
+/// Vertex clustering (Rossignac and Borrel, 1993): the vertices in each cube of a grid of
+/// `cell_m` (aligned with the origin) become one, at their mean; triangles whose corners fall
+/// in fewer than three cubes are dropped, as are repeated ones (whatever their corners'
+/// order). Orientation is kept. A surface sampled much finer than `cell_m` keeps its shape to
+/// within about a cell with about (spacing / cell_m)² of its vertices. Throws InvalidArgument
+/// unless cell_m is in (0, 1e3] m.
+TriangleMesh clusterVertices(const TriangleMesh& mesh, double cell_m);
+
 /// Surface area and enclosed volume (divergence theorem; the mesh's normals must point out).
 double meshArea(const TriangleMesh& mesh);
 double meshVolume(const TriangleMesh& mesh);
