@@ -208,6 +208,40 @@ TEST(OnboardCore, MapsEachFrameWithThePoseAtItsStamp) {
   EXPECT_EQ(mapBytes(h.core->map()), mapBytes(reference.map()));
 }
 
+// A planner with a map of its own (NBVP) gets the newest mapped frame on its own thread's
+// step; one it had not taken yet is replaced and counted. Others get no copy at all.
+TEST(OnboardCore, APlannersOwnMapGetsTheNewestFrameOnItsOwnStep) {
+  Harness h;
+  h.cfg.planner = "nbvp";
+  h.make();
+  for (TimeNs t = 0; t <= 400 * kMs; t += 10 * kMs) h.odometry(t, motion(t));
+  auto mapFrame = [&](TimeNs t) {
+    h.depth(h.frame(t));
+    h.now = t + 5 * kMs;
+    EXPECT_EQ(h.core->mapStep(h.now), 1u);
+  };
+  EXPECT_FALSE(h.core->plannerMapStep());  // nothing yet
+  mapFrame(50 * kMs);
+  mapFrame(100 * kMs);  // replaces the first, not taken
+  EXPECT_TRUE(h.core->waitForPlannerFrame(0.0));
+  EXPECT_TRUE(h.core->plannerMapStep());
+  EXPECT_FALSE(h.core->plannerMapStep());
+  EXPECT_FALSE(h.core->waitForPlannerFrame(0.01));
+  mapFrame(150 * kMs);
+  EXPECT_TRUE(h.core->plannerMapStep());
+  EXPECT_EQ(h.core->counters().depth_integrated, 3u);
+  EXPECT_EQ(h.core->counters().planner_map_frames, 3u);
+  EXPECT_EQ(h.core->counters().planner_map_superseded, 1u);
+
+  Harness splat;  // voxplore's own map only
+  for (TimeNs t = 0; t <= 100 * kMs; t += 10 * kMs) splat.odometry(t, motion(t));
+  splat.depth(splat.frame(50 * kMs));
+  splat.now = 55 * kMs;
+  EXPECT_EQ(splat.core->mapStep(splat.now), 1u);
+  EXPECT_FALSE(splat.core->plannerMapStep());
+  EXPECT_EQ(splat.core->counters().planner_map_frames, 0u);
+}
+
 TEST(OnboardCore, FramesWaitForLateOdometryAndAreDroppedWithoutIt) {
   Harness h;
   // Before any odometry: no pose.

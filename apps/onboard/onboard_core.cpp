@@ -207,14 +207,18 @@ std::size_t OnboardCore::mapStep(TimeNs t) {
         }
         newest_integrated_ = std::max(newest_integrated_, p.frame.stamp_ns);
         integrated = true;
-        // Planners with a map of their own (NBVP, AEP) take the frame too; one that is
-        // planning meanwhile drops it (its mapping is busy).
-        DepthObservation obs;
-        obs.depth_m = &p.frame.depth_m;
-        obs.camera = &camera_;
-        obs.T_WC = T_WC;
-        obs.t_s = 1e-9 * static_cast<double>(p.frame.stamp_ns);
-        planner_->observe(obs);
+        // Planners with a map of their own (NBVP, AEP) take the frame too, on their own
+        // thread (plannerMapStep).
+        if (planner_->observes()) {
+          std::lock_guard<std::mutex> pf(planner_frame_mutex_);
+          if (planner_frame_) ++planner_superseded_;
+          else planner_frame_.emplace();
+          planner_frame_->depth_m = p.frame.depth_m;
+          planner_frame_->T_WC = T_WC;
+          planner_frame_->t_s = 1e-9 * static_cast<double>(p.frame.stamp_ns);
+          ++planner_frames_;
+          planner_frame_cv_.notify_one();
+        }
         if (view_) {
           std::lock_guard<std::mutex> v(view_mutex_);
           view_->onDepth(p.frame.stamp_ns, p.frame.depth_m);
@@ -239,6 +243,33 @@ std::size_t OnboardCore::mapStep(TimeNs t) {
     previous_frame_t_ = p.frame.stamp_ns;
   }
   return taken;
+}
+
+bool OnboardCore::plannerMapStep() {
+  PlannerFrame f;
+  {
+    std::lock_guard<std::mutex> lk(planner_frame_mutex_);
+    if (!planner_frame_) return false;
+    f = std::move(*planner_frame_);
+    planner_frame_.reset();
+  }
+  try {
+    // One that is planning meanwhile drops it (its map is busy: OctomapView's count).
+    DepthObservation obs;
+    obs.depth_m = &f.depth_m;
+    obs.camera = &camera_;
+    obs.T_WC = f.T_WC;
+    obs.t_s = f.t_s;
+    planner_->observe(obs);
+  } catch (const std::exception&) {
+    // A frame the planner's map refuses is its loss only; voxplore's map has it.
+  }
+  return true;
+}
+
+bool OnboardCore::waitForPlannerFrame(double timeout_s) {
+  std::unique_lock<std::mutex> lk(planner_frame_mutex_);
+  return planner_frame_cv_.wait_for(lk, std::chrono::duration<double>(timeout_s), [&] { return planner_frame_.has_value(); });
 }
 
 bool OnboardCore::fieldStep(TimeNs t) {
@@ -521,6 +552,11 @@ OnboardCounters OnboardCore::counters() const {
   }
   c.control_overruns = overruns_control_.load();
   c.mapping_overruns = overruns_mapping_.load();
+  {
+    std::lock_guard<std::mutex> lk(planner_frame_mutex_);
+    c.planner_map_frames = planner_frames_;
+    c.planner_map_superseded = planner_superseded_;
+  }
   return c;
 }
 
@@ -575,6 +611,8 @@ void OnboardCore::writeOutputs(const std::string& dir, const std::string& extra_
     << ",\n  \"control_ticks\": " << c.control_ticks << ",\n  \"control_overruns\": " << c.control_overruns
     << ",\n  \"mapping_overruns\": " << c.mapping_overruns << ",\n  \"watchdog_trips\": " << c.watchdog_trips
     << ",\n  \"safety_stops\": " << c.safety_stops << ",\n  \"geofence_clamps\": " << clamps
+    << ",\n  \"planner_map_frames\": " << c.planner_map_frames << ",\n  \"planner_map_superseded\": "
+    << c.planner_map_superseded
     << ",\n  \"map_latency_median_s\": " << num(c.map_latency_median_s) << ",\n  \"map_latency_p99_s\": "
     << num(c.map_latency_p99_s) << ",\n  \"plan_latency_median_s\": " << num(c.plan_latency_median_s)
     << ",\n  \"plan_latency_p99_s\": " << num(c.plan_latency_p99_s);

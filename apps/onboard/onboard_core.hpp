@@ -5,8 +5,8 @@
 // recorded log calls it on the log's clock, faster than real time.
 //
 // Thread safety: onMessage() from the receiving thread, mapStep() from the mapping thread,
-// fieldStep() from the distance field's, planStep() from the planning thread and
-// controlStep() from the control thread may run at the same time; each is called from one
+// fieldStep() from the distance field's, plannerMapStep() from the planner map's, planStep()
+// from the planning thread and controlStep() from the control thread may run at the same time; each is called from one
 // thread at a time. Nothing here throws
 // once constructed: bad input is counted and dropped, a failing planner is a fault the
 // mission handles.
@@ -45,6 +45,8 @@ struct OnboardCounters {
   std::uint64_t plans = 0, plan_faults = 0, return_paths = 0;
   std::uint64_t control_ticks = 0, control_overruns = 0, mapping_overruns = 0, watchdog_trips = 0;
   std::uint64_t references_sent = 0, safety_stops = 0;
+  /// Frames for a planner's own map: handed over, and replaced before its thread took them.
+  std::uint64_t planner_map_frames = 0, planner_map_superseded = 0;
   /// Depth stamp to the end of its integration, s: median and 99th percentile (of the last
   /// 10 000 frames).
   double map_latency_median_s = 0.0, map_latency_p99_s = 0.0;
@@ -82,6 +84,14 @@ class OnboardCore {
   bool fieldStep(TimeNs t);
   /// True when depth frames wait to be mapped.
   bool depthPending() const;
+  /// A planner with a map of its own (NBVP's and AEP's OctoMap, ExplorationPlanner::observes)
+  /// gets the mapped frames on a thread of its own, so that its slower update never delays
+  /// voxplore's map: mapStep() leaves the newest frame here (one that was not taken yet is
+  /// replaced and counted, planner_map_superseded), and this hands it to the planner. True
+  /// when it took one.
+  bool plannerMapStep();
+  /// Waits up to timeout_s for such a frame (for the planner map's thread).
+  bool waitForPlannerFrame(double timeout_s);
 
   /// Runs the pending planning or return request, if any (blocking for the iteration);
   /// returns false at once when none is pending. `now` reads the clock (for the latency).
@@ -157,6 +167,17 @@ class OnboardCore {
   std::vector<PlanAnswer> answers_;
   std::atomic<TimeNs> planning_since_{-1};  ///< when the running iteration started (-1: idle)
   std::unique_ptr<ExplorationPlanner> planner_;
+
+  // The planner's own map (planner_frame_mutex_).
+  struct PlannerFrame {
+    DepthImage depth_m;
+    Transform T_WC = Transform::Identity();
+    double t_s = 0.0;
+  };
+  mutable std::mutex planner_frame_mutex_;
+  std::condition_variable planner_frame_cv_;
+  std::optional<PlannerFrame> planner_frame_;
+  std::uint64_t planner_frames_ = 0, planner_superseded_ = 0;
 
   // Control (the control thread only, but read by state() under control_mutex_).
   mutable std::mutex control_mutex_;

@@ -186,6 +186,12 @@ void OnboardRuntime::start() {
       if (core_->mapStep(clock_.now()) == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
   });
+  // A planner's own map (NBVP, AEP): the newest mapped frame, beside voxplore's mapping.
+  threads_.emplace_back([this] {
+    while (running_) {
+      if (core_->waitForPlannerFrame(0.05)) core_->plannerMapStep();
+    }
+  });
   // The distance field: refreshed every edf_period_s (the planner refreshes it too).
   threads_.emplace_back([this] {
     while (running_) {
@@ -257,6 +263,7 @@ ReplayResult replayLog(const OnboardConfig& config, const std::string& log_path,
     while (next_tick <= te) {
       t = next_tick;
       core.mapStep(t);
+      core.plannerMapStep();
       core.fieldStep(t);
       core.controlStep(t);
       for (int i = 0; i < 8 && core.planStep(); ++i) core.controlStep(t);
@@ -268,11 +275,15 @@ ReplayResult replayLog(const OnboardConfig& config, const std::string& log_path,
     if (!input || ev->datalen < 0) continue;
     core.onMessage(ev->channel, ev->data, ev->datalen, te);
     ++res.fed;
-    if (ev->channel == msgs::kDepthChannel) core.mapStep(t);
+    if (ev->channel == msgs::kDepthChannel) {
+      core.mapStep(t);
+      core.plannerMapStep();
+    }
   }
   // What the log ends with: the frames still waiting.
   t += nanoseconds(config.depth_wait_s) + 1;
   core.mapStep(t);
+  core.plannerMapStep();
   res.log_duration_s = first < 0 ? 0.0 : secondsBetween(first, t);
   core.writeOutputs(out_dir);
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

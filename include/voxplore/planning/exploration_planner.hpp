@@ -136,10 +136,12 @@ class ExplorationPlanner {
   /// One iteration. Planning failures are results, not exceptions; only a malformed context
   /// throws (InvalidArgument).
   virtual PlanResult plan(const PlanningContext& context) = 0;
-  /// Every depth frame, as it arrives (from the mapping's thread on the drone, possibly while
+  /// Every depth frame, as it arrives (on the drone from a thread of its own, possibly while
   /// plan() runs). Planners with a map of their own take them; the others ignore them. Never
   /// throws.
   virtual void observe(const DepthObservation& /*frame*/) {}
+  /// Whether observe() does anything: the onboard binary copies the frames for it only then.
+  virtual bool observes() const { return false; }
   /// Figures of the planner's own by name (summary.json "planner_stats"), e.g. the frames
   /// its mapping dropped.
   virtual std::vector<std::pair<std::string, double>> statistics() const { return {}; }

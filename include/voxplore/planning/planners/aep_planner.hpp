@@ -122,6 +122,7 @@ class AepPlanner : public ExplorationPlanner {
   std::string name() const override { return "aep"; }
   PlanResult plan(const PlanningContext& context) override;
   void observe(const DepthObservation& frame) override;
+  bool observes() const override { return true; }
   std::vector<std::pair<std::string, double>> statistics() const override;
 
   const AepPlannerConfig& config() const { return config_; }

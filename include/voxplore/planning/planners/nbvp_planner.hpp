@@ -68,6 +68,7 @@ class NbvpPlanner : public ExplorationPlanner {
   std::string name() const override { return "nbvp"; }
   PlanResult plan(const PlanningContext& context) override;
   void observe(const DepthObservation& frame) override;
+  bool observes() const override { return true; }
   std::vector<std::pair<std::string, double>> statistics() const override;
 
   const NbvpPlannerConfig& config() const { return config_; }
