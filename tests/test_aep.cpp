@@ -144,6 +144,53 @@ TEST(Aep, TheFallbackFliesBackOverTheTrackOfEveryEarlierIteration) {
   EXPECT_GT(back.path_W.size(), 14u);  // over the track, a link of at most 1.5 m at a time
 }
 
+// The flown track's own segments are links even where a wall lies within the planning radius
+// of them (the vehicle flew there).
+TEST(Aep, TheFallbackFollowsTheFlownTrackPastAWallWithinThePlanningRadius) {
+  Hall h;
+  AepPlannerConfig c;
+  c.max_sampling_radius_m = 2.0;
+  c.robot_radius_m = 0.5;
+  AepPlanner planner(c);
+  fillOcto(planner.map(), Vec3(0, 0, 0), Vec3(4, 10, 3), OctoCell::kFree);
+  fillOcto(planner.map(), Vec3(14, 0, 0), Vec3(30, 10, 3), OctoCell::kFree);
+  ASSERT_EQ(planner.plan(contextIn(h, Vec3(2.0, 5.0, 1.5))).status, PlanResult::Status::kPlanned);
+  // A wall 0.3 m beside the track (centres of its voxels), for x from 6 to 18 m.
+  fillOcto(planner.map(), Vec3(6, 5.2, 0), Vec3(18, 5.4, 3), OctoCell::kOccupied);
+  PlanningContext far = contextIn(h, Vec3(22.0, 5.0, 1.5), 4);
+  for (double x = 2.0; x <= 22.0; x += 0.05) far.flown_W.push_back(Vec3(x, 5.0, 1.5));
+  const PlanResult back = planner.plan(far);
+  ASSERT_EQ(back.status, PlanResult::Status::kPlanned) << back.reason;
+  EXPECT_TRUE(planner.lastWasGlobal());
+  ASSERT_EQ(back.evaluations.size(), 1u);
+  EXPECT_LT(back.evaluations[0].goal_W.x(), 4.0);
+}
+
+// A cached goal the cache graph never reaches is given up after three searches; with none
+// left the exploration ends, saying so.
+TEST(Aep, AGoalNotReachedInThreeSearchesIsGivenUp) {
+  Hall h;
+  AepPlannerConfig c;
+  c.max_sampling_radius_m = 2.0;
+  AepPlanner planner(c);
+  fillOcto(planner.map(), Vec3(0, 0, 0), Vec3(4, 10, 3), OctoCell::kFree);
+  fillOcto(planner.map(), Vec3(14, 0, 0), Vec3(30, 10, 3), OctoCell::kFree);
+  ASSERT_EQ(planner.plan(contextIn(h, Vec3(2.0, 5.0, 1.5))).status, PlanResult::Status::kPlanned);
+  // In the far hall with no track back: nothing links it to the goals.
+  for (int k = 0; k < 3; ++k) {
+    const PlanResult r = planner.plan(contextIn(h, Vec3(22.0, 5.0, 1.5), 10 + k));
+    ASSERT_EQ(r.status, PlanResult::Status::kFailed) << r.reason;
+    EXPECT_NE(r.reason.find("reachable over the cache graph"), std::string::npos) << r.reason;
+  }
+  const PlanResult end = planner.plan(contextIn(h, Vec3(22.0, 5.0, 1.5), 20));
+  EXPECT_EQ(end.status, PlanResult::Status::kExplorationComplete) << end.reason;
+  EXPECT_NE(end.reason.find("not reached over the cache graph in 3 tries, left out"), std::string::npos) << end.reason;
+  double given_up = 0.0;
+  for (const auto& [k, v] : planner.statistics())
+    if (k == "aep_goals_given_up") given_up = v;
+  EXPECT_GT(given_up, 0.0);
+}
+
 TEST(Aep, WithNoCachedNodeOfHighGainTheExplorationEnds) {
   Hall h;
   AepPlanner planner;

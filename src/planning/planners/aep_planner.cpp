@@ -209,7 +209,10 @@ std::vector<std::pair<std::string, double>> AepPlanner::statistics() const {
                      {"aep_explicit_gains", static_cast<double>(explicit_gains_)},
                      {"aep_estimated_gains", static_cast<double>(estimated_gains_)},
                      {"aep_reevaluations", static_cast<double>(reevaluations_)},
-                     {"aep_global_plans", static_cast<double>(global_plans_)}});
+                     {"aep_global_plans", static_cast<double>(global_plans_)},
+                     {"aep_goals_given_up", static_cast<double>(std::count_if(
+                                                unreached_.begin(), unreached_.end(),
+                                                [](std::uint8_t n) { return n >= kMaxUnreached; }))}});
   return s;
 }
 
@@ -490,12 +493,21 @@ PlanResult AepPlanner::globalFallback(const PlanningContext& ctx, double r, cons
   PlanResult result;
   last_global_ = true;
   std::vector<std::size_t> goals;
+  unreached_.resize(cache_.size(), 0);
+  std::size_t given_up = 0;
   for (std::size_t i = 0; i < cache_.size(); ++i)
-    if (cache_.node(i).gain > config_.frontier_gain) goals.push_back(i);
+    if (cache_.node(i).gain > config_.frontier_gain) {
+      if (unreached_[i] < kMaxUnreached) goals.push_back(i);
+      else ++given_up;
+    }
   if (goals.empty()) {
     result.status = PlanResult::Status::kExplorationComplete;
     result.reason = "the local gain is low and no cached node has gain above " + std::to_string(config_.frontier_gain) +
-                    " m³ (" + std::to_string(cache_.size()) + " cached): exploration complete";
+                    " m³ (" + std::to_string(cache_.size()) + " cached";
+    if (given_up > 0)
+      result.reason += "; " + std::to_string(given_up) + " more not reached over the cache graph in " +
+                       std::to_string(kMaxUnreached) + " tries, left out";
+    result.reason += "): exploration complete";
     return result;
   }
   ++global_plans_;
@@ -505,7 +517,16 @@ PlanResult AepPlanner::globalFallback(const PlanningContext& ctx, double r, cons
   pts.push_back(ctx.p_W);
   const std::size_t n_cache = cache_.size();
   for (std::size_t i = 0; i < n_cache; ++i) pts.push_back(cache_.node(i).p_W);
+  const std::size_t track0 = pts.size();
   for (const Vec3& f : track_W_) pts.push_back(f);
+  // The flown track's own segments (and the vehicle to its newest point) were flown: they
+  // are links without a check (at the planning radius a track that passed near a wall, as the
+  // vehicle may, would cut the graph in two).
+  auto flown = [&](std::size_t u, std::size_t v) {
+    if (u > v) std::swap(u, v);
+    if (u >= track0) return v == u + 1;
+    return u == 0 && pts.size() > track0 && v == pts.size() - 1;
+  };
   AepCache index(2.0);
   for (std::size_t i = 0; i < pts.size(); ++i) index.add({pts[i], 0.0, 0.0});
   std::vector<char> is_goal(pts.size(), 0);
@@ -534,13 +555,16 @@ PlanResult AepPlanner::globalFallback(const PlanningContext& ctx, double r, cons
       ++checks;
       // The segments the original's RRT checks: the robot radius, overshoot past the end.
       const Vec3 dir = w > 1e-9 ? Vec3((pts[v] - pts[u]) / w) : Vec3::Zero();
-      if (collisionLine(pts[u], pts[v] + dir * config_.overshoot_m, r, u == 0) || !segmentClearOfBoxFaces(*ctx.map, pts[u], pts[v], ctx.collision_radius_m)) continue;
+      if (!flown(u, v) && (collisionLine(pts[u], pts[v] + dir * config_.overshoot_m, r, u == 0) ||
+                           !segmentClearOfBoxFaces(*ctx.map, pts[u], pts[v], ctx.collision_radius_m)))
+        continue;
       dist[v] = dist[u] + w;
       prev[v] = static_cast<int>(u);
       open.push({dist[v], v});
     }
   }
   if (reached < 0) {
+    for (const std::size_t g : goals) ++unreached_[g];
     result.status = PlanResult::Status::kFailed;
     result.reason = "the local gain is low and none of the " + std::to_string(goals.size()) +
                     " cached nodes of high gain is reachable over the cache graph (" + std::to_string(checks) + " links checked)";

@@ -167,6 +167,10 @@ class AepPlanner : public ExplorationPlanner {
   /// second kind of node; at most kMaxTrackPoints, later flight is not added).
   std::vector<Vec3> track_W_;
   static constexpr std::size_t kMaxTrackPoints = 20000;
+  /// Per cached node, the global searches that did not reach it while it was a goal; from
+  /// kMaxUnreached on it is no goal (the original would search for it until the budget ends).
+  std::vector<std::uint8_t> unreached_;
+  static constexpr std::uint8_t kMaxUnreached = 3;
   std::size_t explicit_gains_ = 0, estimated_gains_ = 0, reevaluations_ = 0, global_plans_ = 0;
 };
 
