@@ -251,6 +251,31 @@ void cameraBench(int frames, int repeats) {
     noise.apply(img, &noisy);
     tnoise.push_back(msSince(t0));
   }
+  // The textbook reference, one thread: three N(0, 1) deviates a valid pixel (two rounded
+  // jitter offsets, one axial) from std::mt19937_64 through the same ziggurat, as the noise
+  // was drawn before its table and xoshiro256++ streams.
+  std::vector<double> tnoise_ref;
+  {
+    std::mt19937_64 g(1);
+    const DepthNoiseConfig nc;
+    const int W = img.width(), H = img.height();
+    for (int k = 0; k < 10; ++k) {
+      const auto t0 = Clock::now();
+      for (int v = 0; v < H; ++v) {
+        float* out = noisy.row(v);
+        for (int u = 0; u < W; ++u) {
+          const long du = std::lround(nc.jitter_sigma_px * standardNormal(g));
+          const long dv = std::lround(nc.jitter_sigma_px * standardNormal(g));
+          const double z = img.at(static_cast<int>(std::clamp<long>(u + du, 0, W - 1)),
+                                  static_cast<int>(std::clamp<long>(v + dv, 0, H - 1)));
+          out[u] = z > 0.0 && z < nc.d_max_m
+                       ? static_cast<float>(z + nc.axial_coeff_per_m * z * z * standardNormal(g))
+                       : 0.0f;
+        }
+      }
+      tnoise_ref.push_back(msSince(t0));
+    }
+  }
   DepthNoiseConfig noise2_cfg;
   noise2_cfg.threads = 2;
   DepthNoise noise2(noise2_cfg, 1);
@@ -278,6 +303,10 @@ void cameraBench(int frames, int repeats) {
   std::printf("valid_pixel_fraction: %.3f\n", valid / (rays * frames));
   std::printf("depth_noise_ms_per_frame_median: %.3f\n", median(tnoise));
   std::printf("depth_noise_threads_2_ms_per_frame_median: %.3f\n", median(tnoise2));
+  std::printf("depth_noise_reference_ms_per_frame_median: %.3f (three mt19937_64 deviates a pixel, one thread)\n",
+              median(tnoise_ref));
+  std::printf("depth_noise_ratio_vs_reference: %.2f\n", median(tnoise_ref) / median(tnoise));
+  std::printf("depth_noise_share_of_render: %.3f (one thread each)\n", median(tnoise) / ms1);
   std::printf("bvh_build_ms: %.2f (%zu triangles)\n", build_ms, mesh.numTriangles());
   std::printf("frames: %d, repeats: %d, image: %dx%d, d_max: %.1f m, fov: %.2f x %.2f deg\n", frames, repeats, cam.width(),
               cam.height(), cam.dMax(), cam.config().fovHorizontalRad() * 180.0 / kPi, cam.config().fovVerticalRad() * 180.0 / kPi);

@@ -139,6 +139,35 @@ TEST(DepthNoise, ContinuousJitterHasHalfPixelSigma) {
   EXPECT_NEAR(m.mean, 0.0, 5.0 * 0.5 / std::sqrt(m.n));
 }
 
+// The rounded-Gaussian table over every 4096th 32-bit value: each offset takes its share of
+// them to within two values (the thresholds are the CDF rounded to 2^-32).
+TEST(DepthNoise, TheRoundedGaussianTableSplitsTheUniformsByTheOffsetsProbabilities) {
+  for (const double sigma : {0.5, 2.5, 10.0}) {
+    SCOPED_TRACE("sigma " + std::to_string(sigma));
+    const RoundedGaussianTable t(sigma);
+    std::map<int, std::uint64_t> count;
+    const std::uint64_t stride = 4096, n = (std::uint64_t{1} << 32) / stride;
+    for (std::uint64_t u = 0; u < (std::uint64_t{1} << 32); u += stride) ++count[t.sample(static_cast<std::uint32_t>(u))];
+    std::uint64_t total = 0;
+    for (const auto& [k, c] : count) {
+      EXPECT_NEAR(static_cast<double>(c), roundedGaussianP(k, sigma) * n, 2.0) << "k = " << k;
+      EXPECT_LE(std::abs(k), std::ceil(7.0 * sigma) + 1);
+      total += c;
+    }
+    EXPECT_EQ(total, n);
+    for (int k = -3; k <= 3; ++k)  // every offset drawn that has ten or more of them
+      if (roundedGaussianP(k, sigma) * n >= 10.0) EXPECT_GT(count[k], 0u) << k;
+    // The ends: u = 0 takes the first offset of a threshold above 0 (those below have
+    // probability under 2^-33), the largest u the last offset.
+    const std::size_t first = static_cast<std::size_t>(t.sample(0) - t.k_min);
+    EXPECT_GT(t.cdf[first], 0u);
+    if (first > 0) EXPECT_EQ(t.cdf[first - 1], 0u);
+    EXPECT_EQ(t.sample(~std::uint32_t{0}), t.k_min + static_cast<int>(t.cdf.size()) - 1);
+  }
+  const RoundedGaussianTable none(0.0);
+  EXPECT_EQ(none.sample(123456789u), 0);
+}
+
 TEST(DepthNoise, JitterOffsetsFollowRoundedGaussian) {
   DepthNoise noise(jitterOnly(), 11);
   const DepthImage ideal = indexImage();

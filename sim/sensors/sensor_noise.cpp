@@ -61,10 +61,6 @@ const Ziggurat& ziggurat() {
 }
 
 
-// Nearest integer, halves away from zero (the E of thesis §3.4.2), without a libm call.
-// Branch-free: the sign of a jitter sample is a coin flip, which a branch would mispredict.
-long roundToLong(double x) { return static_cast<long>(x + std::copysign(0.5, x)); }
-
 // Reflects e into [-b, b] (b ≥ 0) as a random walk bouncing off both walls; a triangle wave of
 // period 4b handles steps of any size. Values already inside are returned untouched.
 double reflectIntoBounds(double e, double b) {
@@ -76,26 +72,65 @@ double reflectIntoBounds(double e, double b) {
   return std::clamp(y - b, -b, b);  // the clamp only absorbs rounding of the fold
 }
 
+/// xoshiro256++ (Blackman and Vigna 2019, "Scrambled linear pseudorandom number generators"):
+/// 256 bits of state, period 2^256 − 1, a handful of integer operations per 64-bit output. The
+/// depth noise draws two to three words per pixel; this is several times cheaper per word than
+/// std::mt19937_64. The state is filled from one seed by splitmix64 (never all zero).
+class Xoshiro256pp {
+ public:
+  using result_type = std::uint64_t;
+  explicit Xoshiro256pp(std::uint64_t seed) {
+    for (int i = 0; i < 4; ++i) s_[i] = subSeed(seed, static_cast<std::uint64_t>(i));
+    if ((s_[0] | s_[1] | s_[2] | s_[3]) == 0) s_[0] = 1;
+  }
+  std::uint64_t operator()() {
+    const std::uint64_t out = rotl(s_[0] + s_[3], 23) + s_[0];
+    const std::uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = rotl(s_[3], 45);
+    return out;
+  }
+
+ private:
+  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  std::uint64_t s_[4];
+};
+
+// Uniform in (0, 1] from the top 53 bits of one draw (as voxplore::uniformOpen01).
+template <class G>
+double open01(G& g) {
+  return (static_cast<double>(static_cast<std::int64_t>(g() >> 11)) + 0.5) * 0x1.0p-53;
+}
+
+template <class G>
+double fastStandardNormal(G& rng, const Ziggurat& z);
+
 // The rare cases of the ziggurat (~1 % of draws), out of line so that the common path inlines.
-[[gnu::noinline]] double zigguratSlowPath(std::mt19937_64& rng, int i, double x, double sign) {
+template <class G>
+[[gnu::noinline]] double zigguratSlowPath(G& rng, int i, double x, double sign) {
   const Ziggurat& z = ziggurat();
   if (i == 0) {
     // Tail x > r (Marsaglia 1964): x = r + a with a ~ Exp(r), accepted with exp(-a²/2).
     double a, b;
     do {
-      a = -std::log(uniformOpen01(rng)) / kR;
-      b = -std::log(uniformOpen01(rng));
+      a = -std::log(open01(rng)) / kR;
+      b = -std::log(open01(rng));
     } while (b + b < a * a);
     return sign * (kR + a);
   }
   // Wedge between x_{i+1} and x_i: accept if a uniform height falls under the curve;
   // otherwise start over with a fresh draw.
-  const double y = z.f[i] + uniformOpen01(rng) * (z.f[i + 1] - z.f[i]);
+  const double y = z.f[i] + open01(rng) * (z.f[i + 1] - z.f[i]);
   if (y < std::exp(-0.5 * x * x)) return sign * x;
-  return standardNormal(rng);
+  return fastStandardNormal(rng, z);
 }
 
-inline double fastStandardNormal(std::mt19937_64& rng, const Ziggurat& z) {
+template <class G>
+double fastStandardNormal(G& rng, const Ziggurat& z) {
   // Independent bits for the layer (0..7), the sign (8) and the abscissa (11..63): reusing
   // the layer bits for the abscissa correlates them (Doornik 2005).
   const std::uint64_t bits = rng();
@@ -112,6 +147,33 @@ inline double fastStandardNormal(std::mt19937_64& rng, const Ziggurat& z) {
 
 double standardNormal(std::mt19937_64& rng) { return fastStandardNormal(rng, ziggurat()); }
 
+RoundedGaussianTable::RoundedGaussianTable(double sigma) {
+  if (!(sigma > 0.0 && sigma <= 1e3)) {
+    k_min = 0;
+    cdf = {~std::uint32_t{0}};
+    guide.fill(0);
+    return;
+  }
+  // P(round(σZ) ≤ k) = Φ((k + ½)/σ) (the boundaries have probability 0, whatever way halves
+  // round). Offsets whose tail lies below 2^-34 on each side are left out (|k| ≤ 7σ + 1).
+  const int K = static_cast<int>(std::ceil(7.0 * sigma)) + 1;
+  k_min = -K;
+  cdf.clear();
+  for (int k = -K; k <= K; ++k) {
+    const double F = 0.5 * std::erfc(-((k + 0.5) / sigma) / std::sqrt(2.0));
+    const double t = std::min(std::round(F * 0x1.0p32), 4294967295.0);
+    cdf.push_back(k == K ? ~std::uint32_t{0} : static_cast<std::uint32_t>(t));
+  }
+  // guide[j]: the first entry whose threshold exceeds j · 2^24, where a search for a u in
+  // [j · 2^24, (j + 1) · 2^24) starts.
+  std::size_t e = 0;
+  for (std::size_t j = 0; j < guide.size(); ++j) {
+    const std::uint64_t lo = static_cast<std::uint64_t>(j) << 24;
+    while (e + 1 < cdf.size() && cdf[e] <= lo) ++e;
+    guide[j] = static_cast<std::uint16_t>(e);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 void DepthNoiseConfig::validate() const {
   const char* p = "depth_noise";
@@ -122,9 +184,8 @@ void DepthNoiseConfig::validate() const {
   if (!(threads >= 1 && threads <= 256)) bad(p, "threads", threads, "[1, 256]");
 }
 
-DepthNoise::DepthNoise(const DepthNoiseConfig& config, std::uint64_t seed) : config_(config), rng_(seed) {
-  config_.validate();
-}
+DepthNoise::DepthNoise(const DepthNoiseConfig& config, std::uint64_t seed)
+    : config_(config), rng_(seed), jitter_((config.validate(), config.jitter_sigma_px)) {}
 
 void DepthNoise::reseed(std::uint64_t seed) { rng_.seed(seed); }
 
@@ -150,22 +211,27 @@ void DepthNoise::apply(const DepthImage& ideal, DepthImage* noisy) {
   const double sigma_px = config_.jitter_sigma_px, a = config_.axial_coeff_per_m, d_max = config_.d_max_m;
   const Ziggurat& zig = ziggurat();
   // The frame draws one seed from the model's generator; each of kNoiseBands row bands draws
-  // from its own generator seeded from it (splitmix64 of the frame seed and the band), in a
-  // fixed order within the band (du, dv, then the axial deviate of a valid pixel). So a seed
-  // replays every frame exactly, whatever the thread count. A zero σ draws nothing.
+  // from its own xoshiro256++ seeded from it (splitmix64 of the frame seed and the band), in a
+  // fixed order within the band (one word for the pixel's du and dv, then the axial deviate
+  // of a valid pixel). So a seed replays every frame exactly, whatever the thread count. A
+  // zero σ draws no jitter word.
   const std::uint64_t frame_seed = rng_();
   std::array<std::size_t, kNoiseBands> band_out_of_range{};
+  const RoundedGaussianTable& jitter = jitter_;
   auto band = [&](int b) {
-    std::mt19937_64 g(subSeed(frame_seed, static_cast<std::uint64_t>(b)));
+    Xoshiro256pp g(subSeed(frame_seed, static_cast<std::uint64_t>(b)));
     for (int v = H * b / kNoiseBands; v < H * (b + 1) / kNoiseBands; ++v) {
       float* out = noisy->row(v);
       for (int u = 0; u < W; ++u) {
         int su = u, sv = v;
         if (sigma_px > 0.0) {
           // Handa et al. 2014 (thesis §3.4.2): (û, v̂) = E(u + N(0, σ), v + N(0, σ)), E = nearest
-          // integer; clipped to the image like a sensor that cannot sample outside it.
-          const long du = roundToLong(sigma_px * fastStandardNormal(g, zig));
-          const long dv = roundToLong(sigma_px * fastStandardNormal(g, zig));
+          // integer; clipped to the image like a sensor that cannot sample outside it. The two
+          // rounded offsets are drawn from their exact distribution (RoundedGaussianTable),
+          // one 32-bit half of one word each.
+          const std::uint64_t w = g();
+          const long du = jitter.sample(static_cast<std::uint32_t>(w));
+          const long dv = jitter.sample(static_cast<std::uint32_t>(w >> 32));
           su = static_cast<int>(std::clamp<long>(u + du, 0, W - 1));
           sv = static_cast<int>(std::clamp<long>(v + dv, 0, H - 1));
         }

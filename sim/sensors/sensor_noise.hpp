@@ -3,11 +3,15 @@
 // Every model owns a std::mt19937_64 seeded explicitly: the same seed and the same inputs give
 // bit-identical outputs (mt19937_64 is fully specified by the standard and the Gaussian
 // sampler below is ours, not the library's std::normal_distribution, whose algorithm differs
-// between standard libraries). `enabled = false` makes a model return its input unchanged.
+// between standard libraries). The depth noise's row bands draw from xoshiro256++ generators
+// seeded from it (also fully specified: ours). `enabled = false` makes a model return its
+// input unchanged.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <random>
+#include <vector>
 
 #include "voxplore/core/depth_image.hpp"
 #include "voxplore/core/pose.hpp"
@@ -20,6 +24,23 @@ double standardNormal(std::mt19937_64& rng);
 
 /// Row bands of a depth image with their own noise generator (DepthNoise::apply).
 constexpr int kNoiseBands = 8;
+
+/// The distribution of round(σ·Z), Z ~ N(0, 1), as 32-bit thresholds: sample(u) for a uniform
+/// 32-bit u is k with probability Φ((k + ½)/σ) − Φ((k − ½)/σ) to within 2^-32, offsets beyond
+/// 7σ + 1 (probability below 2^-34 on each side) left out. One table lookup and a short scan
+/// instead of a Gaussian deviate and a rounding: the jitter's two offsets per pixel cost one
+/// 64-bit draw. σ outside (0, 1e3] gives the offset 0 always.
+struct RoundedGaussianTable {
+  explicit RoundedGaussianTable(double sigma);
+  int k_min = 0;                      ///< offset of cdf[0]
+  std::vector<std::uint32_t> cdf;     ///< cdf[i]: 2^32 · P(offset ≤ k_min + i), rounded; last 2^32 − 1
+  std::array<std::uint16_t, 256> guide{};  ///< first entry to test for u's top 8 bits
+  int sample(std::uint32_t u) const {
+    std::size_t i = guide[u >> 24];
+    while (i + 1 < cdf.size() && u >= cdf[i]) ++i;
+    return k_min + static_cast<int>(i);
+  }
+};
 
 struct DepthNoiseConfig {
   bool enabled = true;
@@ -69,13 +90,15 @@ class DepthNoise {
   /// σ of the axial noise at z-depth z_m: axial_coeff_per_m · z².
   double axialSigmaM(double z_m) const { return config_.axial_coeff_per_m * z_m * z_m; }
 
-  /// One continuous jitter sample N(0, σ_px) from this model's generator, the quantity that
-  /// apply() rounds. Exposed to validate the model; it advances the generator.
+  /// One continuous jitter sample N(0, σ_px) from this model's generator, the quantity whose
+  /// rounding apply() draws (from RoundedGaussianTable). Exposed to validate the model; it
+  /// advances the generator.
   double sampleJitterPx();
 
  private:
   DepthNoiseConfig config_;
-  std::mt19937_64 rng_;
+  std::mt19937_64 rng_;          ///< one seed per frame; the bands draw from xoshiro256++
+  RoundedGaussianTable jitter_;  ///< round(N(0, σ_px))
   std::size_t last_out_of_range_ = 0;
   std::size_t total_out_of_range_ = 0;
 };
