@@ -44,6 +44,23 @@ PlanningContext contextIn(const Hall& h, const Vec3& p, std::uint64_t seed = 3) 
   return ctx;
 }
 
+// Mapped free for x < 4 m (unknown beyond) and, far away, the hall x in [14, 30); a first
+// iteration at x = 2 m caches nodes facing the unknown space (the fallbacks' goals).
+::testing::AssertionResult cacheGoalsNearTheStart(const Hall& h, AepPlanner* planner) {
+  fillOcto(planner->map(), Vec3(0, 0, 0), Vec3(4, 10, 3), OctoCell::kFree);
+  fillOcto(planner->map(), Vec3(14, 0, 0), Vec3(30, 10, 3), OctoCell::kFree);
+  const PlanResult first = planner->plan(contextIn(h, Vec3(2.0, 5.0, 1.5)));
+  if (first.status != PlanResult::Status::kPlanned) return ::testing::AssertionFailure() << first.reason;
+  return ::testing::AssertionSuccess();
+}
+
+// The vehicle at x = 22 m in the far hall, having flown there along y = 5 m from x = from_x.
+PlanningContext inTheFarHallWithTrack(const Hall& h, double from_x) {
+  PlanningContext far = contextIn(h, Vec3(22.0, 5.0, 1.5), 4);
+  for (double x = from_x; x <= 22.0; x += 0.05) far.flown_W.push_back(Vec3(x, 5.0, 1.5));
+  return far;
+}
+
 TEST(Aep, TheCubatureGainSumsTheUnknownVolumeElementsAndTurnsAwayFromAWall) {
   AepPlannerConfig c;
   c.r_max_m = 3.0;
@@ -105,8 +122,7 @@ TEST(Aep, TheCacheKeepsAHighGainNodeAndTheFallbackFliesToItOnceTheLocalGainIsLow
 
   // The vehicle has flown to the far hall, where everything within r_max is mapped: the local
   // gain is low, and it goes back over the cache graph (the cached nodes and its track).
-  PlanningContext far = contextIn(h, Vec3(22.0, 5.0, 1.5), 4);
-  for (double x = 2.0; x <= 22.0; x += 0.05) far.flown_W.push_back(Vec3(x, 5.0, 1.5));
+  const PlanningContext far = inTheFarHallWithTrack(h, 2.0);
   const PlanResult back = planner.plan(far);
   ASSERT_EQ(back.status, PlanResult::Status::kPlanned) << back.reason;
   EXPECT_TRUE(planner.lastWasGlobal());
@@ -126,16 +142,13 @@ TEST(Aep, TheFallbackFliesBackOverTheTrackOfEveryEarlierIteration) {
   AepPlannerConfig c;
   c.max_sampling_radius_m = 2.0;
   AepPlanner planner(c);
-  fillOcto(planner.map(), Vec3(0, 0, 0), Vec3(4, 10, 3), OctoCell::kFree);
-  fillOcto(planner.map(), Vec3(14, 0, 0), Vec3(30, 10, 3), OctoCell::kFree);
-  ASSERT_EQ(planner.plan(contextIn(h, Vec3(2.0, 5.0, 1.5))).status, PlanResult::Status::kPlanned);
+  ASSERT_TRUE(cacheGoalsNearTheStart(h, &planner));
   // Two iterations in the far hall: the flight there came in two parts, 2 → 12 m before the
   // first, 12 → 22 m before the second.
   PlanningContext mid = contextIn(h, Vec3(22.0, 5.0, 1.5), 3);
   for (double x = 2.0; x <= 12.0; x += 0.05) mid.flown_W.push_back(Vec3(x, 5.0, 1.5));
   planner.plan(mid);
-  PlanningContext far = contextIn(h, Vec3(22.0, 5.0, 1.5), 4);
-  for (double x = 12.0; x <= 22.0; x += 0.05) far.flown_W.push_back(Vec3(x, 5.0, 1.5));
+  const PlanningContext far = inTheFarHallWithTrack(h, 12.0);
   const PlanResult back = planner.plan(far);
   ASSERT_EQ(back.status, PlanResult::Status::kPlanned) << back.reason;
   EXPECT_TRUE(planner.lastWasGlobal());
@@ -152,13 +165,10 @@ TEST(Aep, TheFallbackFollowsTheFlownTrackPastAWallWithinThePlanningRadius) {
   c.max_sampling_radius_m = 2.0;
   c.robot_radius_m = 0.5;
   AepPlanner planner(c);
-  fillOcto(planner.map(), Vec3(0, 0, 0), Vec3(4, 10, 3), OctoCell::kFree);
-  fillOcto(planner.map(), Vec3(14, 0, 0), Vec3(30, 10, 3), OctoCell::kFree);
-  ASSERT_EQ(planner.plan(contextIn(h, Vec3(2.0, 5.0, 1.5))).status, PlanResult::Status::kPlanned);
+  ASSERT_TRUE(cacheGoalsNearTheStart(h, &planner));
   // A wall 0.3 m beside the track (centres of its voxels), for x from 6 to 18 m.
   fillOcto(planner.map(), Vec3(6, 5.2, 0), Vec3(18, 5.4, 3), OctoCell::kOccupied);
-  PlanningContext far = contextIn(h, Vec3(22.0, 5.0, 1.5), 4);
-  for (double x = 2.0; x <= 22.0; x += 0.05) far.flown_W.push_back(Vec3(x, 5.0, 1.5));
+  const PlanningContext far = inTheFarHallWithTrack(h, 2.0);
   const PlanResult back = planner.plan(far);
   ASSERT_EQ(back.status, PlanResult::Status::kPlanned) << back.reason;
   EXPECT_TRUE(planner.lastWasGlobal());
@@ -173,9 +183,7 @@ TEST(Aep, AGoalNotReachedInThreeSearchesIsGivenUp) {
   AepPlannerConfig c;
   c.max_sampling_radius_m = 2.0;
   AepPlanner planner(c);
-  fillOcto(planner.map(), Vec3(0, 0, 0), Vec3(4, 10, 3), OctoCell::kFree);
-  fillOcto(planner.map(), Vec3(14, 0, 0), Vec3(30, 10, 3), OctoCell::kFree);
-  ASSERT_EQ(planner.plan(contextIn(h, Vec3(2.0, 5.0, 1.5))).status, PlanResult::Status::kPlanned);
+  ASSERT_TRUE(cacheGoalsNearTheStart(h, &planner));
   // In the far hall with no track back: nothing links it to the goals.
   for (int k = 0; k < 3; ++k) {
     const PlanResult r = planner.plan(contextIn(h, Vec3(22.0, 5.0, 1.5), 10 + k));
