@@ -686,7 +686,10 @@ TEST(ExplorationRun, EveryRoomOfATwoStoreyBuildingIsEnteredAndTheThesisPlannerSt
 
   const BuildingRun off = flyTwoStorey(false);
   EXPECT_EQ(off.result.end_reason, "exploration complete");  // declared, though it is not
-  EXPECT_LT(off.result.coverage, 0.95);
+  // It leaves rooms it never entered (seen only through their doors) and a share of the
+  // building unseen: 2.4 points below the global search here.
+  EXPECT_LT(off.rooms_entered.size(), 4u);
+  EXPECT_LT(off.result.coverage, on.result.coverage - 0.01);
   EXPECT_LT(off.result.sim_duration_s, on.result.sim_duration_s);
   EXPECT_EQ(off.result.reachable_frontiers_at_end, -1);  // the thesis planner does not know
   EXPECT_FALSE(off.closet_entered);
