@@ -194,10 +194,10 @@ std::size_t OnboardCore::mapStep(TimeNs t) {
     const TimeNs t0 = clock_();
     bool integrated = false;
     std::string failure;
+    const Transform T_WC = T_WB * camera_.T_BC();
     {
       std::lock_guard<std::mutex> lk(map_mutex_);
       try {
-        const Transform T_WC = T_WB * camera_.T_BC();
         mapper_.integrate(p.frame.depth_m, T_WC);
         mapper_.clearSphere(T_WB.translation(), config_.mission.exploration.collision_radius_m);
         if (recon_ && (!recon_started_ || secondsBetween(last_recon_t_, p.frame.stamp_ns) >= config_.reconstruction_period_s)) {
@@ -207,18 +207,6 @@ std::size_t OnboardCore::mapStep(TimeNs t) {
         }
         newest_integrated_ = std::max(newest_integrated_, p.frame.stamp_ns);
         integrated = true;
-        // Planners with a map of their own (NBVP, AEP) take the frame too, on their own
-        // thread (plannerMapStep).
-        if (planner_->observes()) {
-          std::lock_guard<std::mutex> pf(planner_frame_mutex_);
-          if (planner_frame_) ++planner_superseded_;
-          else planner_frame_.emplace();
-          planner_frame_->depth_m = p.frame.depth_m;
-          planner_frame_->T_WC = T_WC;
-          planner_frame_->t_s = 1e-9 * static_cast<double>(p.frame.stamp_ns);
-          ++planner_frames_;
-          planner_frame_cv_.notify_one();
-        }
         if (view_) {
           std::lock_guard<std::mutex> v(view_mutex_);
           view_->onDepth(p.frame.stamp_ns, p.frame.depth_m);
@@ -230,6 +218,19 @@ std::size_t OnboardCore::mapStep(TimeNs t) {
     }
     const TimeNs t1 = clock_();
     ++map_version_;
+    if (integrated && planner_->observes()) {
+      // Planners with a map of their own (NBVP, AEP) take the frame too, on their own thread
+      // (plannerMapStep): it is moved there, outside the map's lock (voxplore's map is done
+      // with it).
+      std::lock_guard<std::mutex> pf(planner_frame_mutex_);
+      if (planner_frame_) ++planner_superseded_;
+      else planner_frame_.emplace();
+      planner_frame_->depth_m = std::move(p.frame.depth_m);
+      planner_frame_->T_WC = T_WC;
+      planner_frame_->t_s = 1e-9 * static_cast<double>(p.frame.stamp_ns);
+      ++planner_frames_;
+      planner_frame_cv_.notify_one();
+    }
     std::lock_guard<std::mutex> lk(inputs_mutex_);
     if (!integrated) {
       drop("integration refused");

@@ -100,12 +100,6 @@ class Xoshiro256pp {
   std::uint64_t s_[4];
 };
 
-// Uniform in (0, 1] from the top 53 bits of one draw (as voxplore::uniformOpen01).
-template <class G>
-double open01(G& g) {
-  return (static_cast<double>(static_cast<std::int64_t>(g() >> 11)) + 0.5) * 0x1.0p-53;
-}
-
 template <class G>
 double fastStandardNormal(G& rng, const Ziggurat& z);
 
@@ -117,14 +111,14 @@ template <class G>
     // Tail x > r (Marsaglia 1964): x = r + a with a ~ Exp(r), accepted with exp(-a²/2).
     double a, b;
     do {
-      a = -std::log(open01(rng)) / kR;
-      b = -std::log(open01(rng));
+      a = -std::log(uniformOpen01(rng)) / kR;
+      b = -std::log(uniformOpen01(rng));
     } while (b + b < a * a);
     return sign * (kR + a);
   }
   // Wedge between x_{i+1} and x_i: accept if a uniform height falls under the curve;
   // otherwise start over with a fresh draw.
-  const double y = z.f[i] + open01(rng) * (z.f[i + 1] - z.f[i]);
+  const double y = z.f[i] + uniformOpen01(rng) * (z.f[i + 1] - z.f[i]);
   if (y < std::exp(-0.5 * x * x)) return sign * x;
   return fastStandardNormal(rng, z);
 }

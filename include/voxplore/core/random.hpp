@@ -45,7 +45,9 @@ inline double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng()
 /// Never 0, so its logarithm is finite. From k = 2^52 on (values ≥ 1/2) the half rounds to
 /// even, so the largest k gives exactly 1. (The signed conversion only converts faster; the
 /// value is the same.)
-inline double uniformOpen01(std::mt19937_64& rng) {
+/// Any generator of 64-bit words (std::mt19937_64, the depth noise's xoshiro256++).
+template <class Generator>
+inline double uniformOpen01(Generator& rng) {
   return (static_cast<double>(static_cast<std::int64_t>(rng() >> 11)) + 0.5) * 0x1.0p-53;
 }
 
