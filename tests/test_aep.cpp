@@ -54,11 +54,23 @@ PlanningContext contextIn(const Hall& h, const Vec3& p, std::uint64_t seed = 3) 
   return ::testing::AssertionSuccess();
 }
 
-// The vehicle at x = 22 m in the far hall, having flown there along y = 5 m from x = from_x.
-PlanningContext inTheFarHallWithTrack(const Hall& h, double from_x) {
-  PlanningContext far = contextIn(h, Vec3(22.0, 5.0, 1.5), 4);
-  for (double x = from_x; x <= 22.0; x += 0.05) far.flown_W.push_back(Vec3(x, 5.0, 1.5));
+// The vehicle at x = 22 m in the far hall; flown since the last iteration: y = 5 m from
+// x = from_x to to_x.
+PlanningContext inTheFarHallWithTrack(const Hall& h, double from_x, double to_x = 22.0, std::uint64_t seed = 4) {
+  PlanningContext far = contextIn(h, Vec3(22.0, 5.0, 1.5), seed);
+  for (double x = from_x; x <= to_x; x += 0.05) far.flown_W.push_back(Vec3(x, 5.0, 1.5));
   return far;
+}
+
+// The fallback's answer: a global plan to one of the goals cached near the start (x < 4 m).
+::testing::AssertionResult wentBackToACachedGoal(const PlanResult& back, const AepPlanner& planner) {
+  if (back.status != PlanResult::Status::kPlanned) return ::testing::AssertionFailure() << back.reason;
+  if (!planner.lastWasGlobal()) return ::testing::AssertionFailure() << "not a global plan: " << back.reason;
+  if (back.evaluations.size() != 1u)
+    return ::testing::AssertionFailure() << back.evaluations.size() << " evaluations, not 1";
+  if (!(back.evaluations[0].goal_W.x() < 4.0))
+    return ::testing::AssertionFailure() << "goal at x = " << back.evaluations[0].goal_W.x() << ", not below 4 m";
+  return ::testing::AssertionSuccess();
 }
 
 TEST(Aep, TheCubatureGainSumsTheUnknownVolumeElementsAndTurnsAwayFromAWall) {
@@ -124,11 +136,8 @@ TEST(Aep, TheCacheKeepsAHighGainNodeAndTheFallbackFliesToItOnceTheLocalGainIsLow
   // gain is low, and it goes back over the cache graph (the cached nodes and its track).
   const PlanningContext far = inTheFarHallWithTrack(h, 2.0);
   const PlanResult back = planner.plan(far);
-  ASSERT_EQ(back.status, PlanResult::Status::kPlanned) << back.reason;
-  EXPECT_TRUE(planner.lastWasGlobal());
-  ASSERT_EQ(back.evaluations.size(), 1u);
+  ASSERT_TRUE(wentBackToACachedGoal(back, planner));
   EXPECT_TRUE(back.evaluations[0].global);
-  EXPECT_LT(back.evaluations[0].goal_W.x(), 4.0);
   EXPECT_GT(back.predicted_gain_m3, 16.0);
   EXPECT_EQ(back.path_W.front(), far.p_W);
   EXPECT_NEAR((back.path_W.back() - back.evaluations[0].goal_W).norm(), 0.0, 1e-9);
@@ -145,15 +154,10 @@ TEST(Aep, TheFallbackFliesBackOverTheTrackOfEveryEarlierIteration) {
   ASSERT_TRUE(cacheGoalsNearTheStart(h, &planner));
   // Two iterations in the far hall: the flight there came in two parts, 2 → 12 m before the
   // first, 12 → 22 m before the second.
-  PlanningContext mid = contextIn(h, Vec3(22.0, 5.0, 1.5), 3);
-  for (double x = 2.0; x <= 12.0; x += 0.05) mid.flown_W.push_back(Vec3(x, 5.0, 1.5));
-  planner.plan(mid);
+  planner.plan(inTheFarHallWithTrack(h, 2.0, 12.0, 3));
   const PlanningContext far = inTheFarHallWithTrack(h, 12.0);
   const PlanResult back = planner.plan(far);
-  ASSERT_EQ(back.status, PlanResult::Status::kPlanned) << back.reason;
-  EXPECT_TRUE(planner.lastWasGlobal());
-  ASSERT_EQ(back.evaluations.size(), 1u);
-  EXPECT_LT(back.evaluations[0].goal_W.x(), 4.0);
+  ASSERT_TRUE(wentBackToACachedGoal(back, planner));
   EXPECT_GT(back.path_W.size(), 14u);  // over the track, a link of at most 1.5 m at a time
 }
 
@@ -170,10 +174,7 @@ TEST(Aep, TheFallbackFollowsTheFlownTrackPastAWallWithinThePlanningRadius) {
   fillOcto(planner.map(), Vec3(6, 5.2, 0), Vec3(18, 5.4, 3), OctoCell::kOccupied);
   const PlanningContext far = inTheFarHallWithTrack(h, 2.0);
   const PlanResult back = planner.plan(far);
-  ASSERT_EQ(back.status, PlanResult::Status::kPlanned) << back.reason;
-  EXPECT_TRUE(planner.lastWasGlobal());
-  ASSERT_EQ(back.evaluations.size(), 1u);
-  EXPECT_LT(back.evaluations[0].goal_W.x(), 4.0);
+  ASSERT_TRUE(wentBackToACachedGoal(back, planner));
 }
 
 // A cached goal the cache graph never reaches is given up after three searches; with none
